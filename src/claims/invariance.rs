@@ -1,0 +1,146 @@
+//! Claim `invariance` (Proposition 1's second half, section 4.2): f̄(R) ⊆ R for every α of the
+//! tile, where R = {b̄ ∈ 𝒜 : E(b̄) ≤ E_c(α)}.
+//!
+//! The map is discontinuous on ∂β2, so the proof runs in charts whose faces are the guards
+//! (`crate::oscillator::charts`): no box ever meets both branches.
+//! - impact chart (β1, f̄ = f̄1): a box is `o` if E > E_c on all of it, and `b` if both
+//!   β̄' = α (1 − β̄̇)(2 − τ) ≥ 0 (the image is in 𝒜) and E(f̄1(b̄)) ≤ E_c(α), bounding the image
+//!   energy by ½(1 + α − αβ̄̇)² − αβ̄ and by H(β̄̇) − αE with E ≥ inf E on the box;
+//! - flight and rising charts (β2, f̄ = f̄2 = F^T): one leaf `f` each: flight conserves energy
+//!   (E∘F^T = E, eq. 15) and the image height is σ ≥ 0 (flight chart) or β̄ + 2(β̄̇ − 1) ≥ 0
+//!   (rising chart, β̄̇ ≥ 1), so f̄2 maps R ∩ β2 into R.
+
+use super::{bounds, point, split_or_fail, Claim, ClaimName, Limits, TileConstants, TileProof};
+use crate::alpha::AlphaTile;
+use crate::boxes::Box2;
+use crate::interval::{certainly_le, certainly_lt, certainly_nonneg, pt, I};
+use crate::oscillator::charts::Chart;
+use crate::oscillator::model;
+use crate::subdivision::{
+    BoxTest, Decision, Violation, Witness, LEAF_BOUND, LEAF_FLIGHT, LEAF_OUTSIDE,
+};
+use serde_json::json;
+
+/// The invariance claim.
+pub struct Invariance;
+
+impl Claim for Invariance {
+    fn name(&self) -> ClaimName {
+        ClaimName::Invariance
+    }
+
+    fn statement(&self) -> String {
+        "R is invariant: for all alpha in the tile, f(R) is contained in R, where \
+         R = {b in A : E(b) <= E_c(alpha)}, E_c = (1+alpha)/(1-alpha)^2 (f̄(R) ⊆ R)"
+            .into()
+    }
+
+    fn settings(&self) -> serde_json::Value {
+        json!({})
+    }
+
+    fn prove_tile(&self, tile: AlphaTile, limits: Limits) -> TileProof {
+        let test = InvarianceTest {
+            tile,
+            k: TileConstants::new(tile),
+            limits,
+        };
+        let roots = [Chart::Impact, Chart::Flight, Chart::Rising].map(|c| (c, c.full_box()));
+        TileProof {
+            covers: super::prove_covers(&roots, limits, |chart| ChartTest { chart, test: &test }),
+            parameters: None,
+            tile_failures: Vec::new(),
+        }
+    }
+}
+
+struct InvarianceTest {
+    tile: AlphaTile,
+    k: TileConstants,
+    limits: Limits,
+}
+
+struct ChartTest<'a> {
+    chart: Chart,
+    test: &'a InvarianceTest,
+}
+
+impl InvarianceTest {
+    /// An enclosure of E(f̄1(b̄)) on the part of an impact-chart box that lies in R.
+    fn image_energy(&self, tau: I, v: I) -> I {
+        let a = self.k.alpha;
+        let h = model::height_from_collision_time(tau, v);
+        let direct = model::post_impact_energy(h, v, a);
+        let e = model::energy(h, v);
+        let via_potential = model::impact_velocity_potential(v, a) - a * pt(e.inf().max(0.0));
+        // Both enclose E(f̄1(b̄)) at every point of the box, so their intersection does too.
+        direct.intersection(via_potential)
+    }
+
+    fn violation(&self, lhs: I, rhs: I) -> Violation {
+        Violation {
+            inequality: "E(f̄(b̄)) ≤ E_c(α)".into(),
+            lhs: bounds(lhs),
+            rhs: bounds(rhs),
+        }
+    }
+
+    fn witness(&self, b: &Box2) -> Option<Witness> {
+        let [tc, vc] = b.centre();
+        if !(tc < model::PERIOD && vc < 1.0) {
+            return None;
+        }
+        let alpha = self.tile.mid();
+        let a = point(alpha);
+        let (tau, v) = (point(tc), point(vc));
+        let h = model::height_from_collision_time(tau, v);
+        let cap = model::energy_cap(a);
+        let in_r = certainly_le(model::energy(h, v), cap);
+        let e1 = model::post_impact_energy(h, v, a);
+        (in_r && certainly_lt(cap, e1)).then(|| Witness {
+            point: [tc, vc],
+            alpha,
+            violation: self.violation(e1, cap),
+        })
+    }
+
+    fn decide_impact(&self, b: &Box2, depth: u32) -> Decision {
+        let (tau, v) = b.sides();
+        let a = self.k.alpha;
+        let h = model::height_from_collision_time(tau, v);
+        if certainly_lt(self.k.energy_cap, model::energy(h, v)) {
+            return Decision::Leaf(LEAF_OUTSIDE);
+        }
+        let (h1, _) = model::impact_map_from_collision_time(tau, v, a);
+        let e1 = self.image_energy(tau, v);
+        if certainly_nonneg(h1) && certainly_le(e1, self.k.energy_cap) {
+            return Decision::Leaf(LEAF_BOUND);
+        }
+        split_or_fail(
+            b,
+            depth,
+            self.limits,
+            [2.0, 1.0],
+            || self.violation(e1, self.k.energy_cap),
+            || self.witness(b),
+        )
+    }
+}
+
+impl BoxTest for ChartTest<'_> {
+    fn decide(&self, b: &Box2, depth: u32) -> Decision {
+        match self.chart {
+            Chart::Impact => self.test.decide_impact(b, depth),
+            Chart::Flight | Chart::Rising => Decision::Leaf(LEAF_FLIGHT),
+            Chart::Sampled => Decision::Fail {
+                violation: Violation {
+                    inequality: "invariance is proved in the impact, flight and rising charts"
+                        .into(),
+                    lhs: [b.lo[0], b.hi[0]],
+                    rhs: [b.lo[1], b.hi[1]],
+                },
+                witness: None,
+            },
+        }
+    }
+}

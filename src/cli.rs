@@ -1,0 +1,139 @@
+//! Command-line interface (clap derive): the doc comments below are the `--help` text.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+/// Machine-checked stability certificates for hybrid impact maps.
+///
+/// Exit codes: 0 every claim certified; 1 some claim failed (its counterexample boxes are
+/// reported and written into the certificate); 2 bad input or an I/O error (nothing written).
+#[derive(Debug, Parser)]
+#[command(name = "impactcert", version, about, long_about)]
+pub struct Cli {
+    /// The command to run.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Certify the relaxation-oscillator juggler (ball on a table moving as a lossless bouncing
+    /// ball) for every restitution coefficient α of a range.
+    ///
+    /// Claims: energy-loss (every state of β1 outside R loses at least |ΔE_sup(α)| at impact),
+    /// invariance (f̄(R) ⊆ R), contraction (a neighbourhood 𝒦 of e1 in β1 ∩ R with f̄(𝒦) ⊆ 𝒦
+    /// and a contraction factor λ < 1). α is an interval: each claim is proved for every α of
+    /// every tile, never at samples.
+    Verify(VerifyArgs),
+    /// Show what a certificate claims, which claims failed and where (counterexample boxes in
+    /// sampled and impact coordinates), optionally with a picture of the phase plane.
+    Inspect(InspectArgs),
+    /// Measure boxes per second for each claim and the wall time of the reference run.
+    Bench(BenchArgs),
+}
+
+/// Output format of a command's summary on stdout.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// A table for people.
+    Text,
+    /// One JSON document for programs.
+    Json,
+}
+
+/// Arguments of `verify`.
+#[derive(Debug, Args)]
+pub struct VerifyArgs {
+    /// Range of restitution coefficients LO,HI with 0 ≤ LO ≤ HI < 1 (a single point is LO,LO).
+    #[arg(long, value_name = "LO,HI", default_value = "0,0.3333")]
+    pub alpha_range: String,
+
+    /// Comma-separated claims to prove: energy-loss, invariance, contraction (default: all).
+    #[arg(long, value_name = "LIST")]
+    pub claims: Option<String>,
+
+    /// Directory the certificate is written to (created if missing). The file is named
+    /// oscillator_<LO>_<HI>.json, with the claim names appended when not all are proved.
+    #[arg(long, value_name = "DIR", default_value = ".")]
+    pub out: PathBuf,
+
+    /// Prove the bound without writing a certificate.
+    #[arg(long)]
+    pub no_certificate: bool,
+
+    /// Worker threads (default: all cores). The output is the same for any value.
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+
+    /// Summary format on stdout.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+
+    /// Bound B(α) for energy-loss: `supremum` (the true ΔE_sup(α), default), `paper` (the
+    /// value printed in the paper's appendix A.3, which is wrong), or a number in the display
+    /// units (energy per unit mass), checked as ΔE ≤ VALUE.
+    #[arg(
+        long,
+        value_name = "VALUE",
+        default_value = "supremum",
+        allow_hyphen_values = true
+    )]
+    pub energy_loss_bound: String,
+
+    /// Gravity γ of the display units (the proof is in normalized units γ = ρ̇0 = 1).
+    #[arg(long, value_name = "G", default_value_t = 1.0)]
+    pub gravity: f64,
+
+    /// Table launch speed ρ̇0 of the display units.
+    #[arg(long, value_name = "V", default_value_t = 1.0)]
+    pub table_speed: f64,
+
+    /// Maximum number of box splits from a root to a leaf (at most 64).
+    #[arg(long, value_name = "D", default_value_t = 40)]
+    pub max_depth: u32,
+
+    /// Maximum number of leaves in one box tree; undecided boxes beyond it are reported as
+    /// failed (inconclusive), never dropped.
+    #[arg(long, value_name = "N", default_value_t = 1 << 21)]
+    pub max_boxes: u64,
+
+    /// Maximum number of α tiles proved per claim.
+    #[arg(long, value_name = "N", default_value_t = 4096)]
+    pub max_tiles: usize,
+
+    /// α tiles narrower than this are not split again when a claim fails on them.
+    #[arg(long, value_name = "W", default_value_t = 1.0 / 65536.0)]
+    pub min_alpha_width: f64,
+}
+
+/// Arguments of `inspect`.
+#[derive(Debug, Args)]
+pub struct InspectArgs {
+    /// The certificate to inspect.
+    pub certificate: PathBuf,
+
+    /// Draw the phase plane (regions, box cover, counterexamples) to FILE.svg or FILE.png.
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
+
+    /// Summary format on stdout.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+}
+
+/// Arguments of `bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Worker threads (default: all cores).
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+
+    /// Repetitions of the reference run; the best wall time is reported.
+    #[arg(long, value_name = "N", default_value_t = 3)]
+    pub repeat: usize,
+
+    /// Summary format on stdout.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+}
