@@ -26,6 +26,7 @@ pub mod inspect;
 pub mod interval;
 pub mod oscillator;
 pub mod prover;
+pub mod puck;
 pub mod real;
 pub mod report;
 pub mod subdivision;
