@@ -1,1 +1,293 @@
+//! impactcheck: the small independent checker of the prover's certificates
+//! (`proofs/certificate-format.md`, `proofs/checker.md`).
+//!
+//! It trusts MPFR (through `rug`), serde_json's number parsing and its own code; it imports
+//! nothing of the prover. At start-up it establishes, exactly, that the closed forms its leaf
+//! rules evaluate agree with its own first-principles model of the juggler (`identities`);
+//! then it re-derives every box of every tree from the root by the split rule and re-proves
+//! every leaf of every certified tile with `PREC`-bit outward-rounded interval arithmetic.
+//!
+//! Exit codes of the binary: 0 every certificate is valid; 1 a certificate is rejected (or the
+//! checker's own identities fail, so that nothing can be validated); 2 a file is unreadable,
+//! malformed, too large or of an unknown format version, or the command line is wrong.
 
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+mod claims;
+mod format;
+mod identities;
+mod interval;
+mod model;
+mod num;
+mod tree;
+
+pub use format::{FORMAT_VERSION, MAX_BYTES};
+pub use interval::PREC;
+use std::ffi::OsString;
+use std::fmt;
+use std::io::Write;
+use std::path::Path;
+use std::time::Instant;
+
+/// Why a certificate was not validated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ErrorKind {
+    /// Read and understood, but some check failed (exit code 1).
+    Rejected,
+    /// Unreadable, malformed, too large or of an unknown version (exit code 2).
+    Malformed,
+}
+
+/// A failed check, with a message that says where.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Error {
+    /// Rejected or malformed.
+    pub kind: ErrorKind,
+    /// One line: claim, tile, cover, tree path or box, and the inequality that failed.
+    pub message: String,
+}
+
+impl Error {
+    /// The binary's exit code for this error.
+    pub fn exit_code(&self) -> i32 {
+        match self.kind {
+            ErrorKind::Rejected => 1,
+            ErrorKind::Malformed => 2,
+        }
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        let kind = match self.kind {
+            ErrorKind::Rejected => "rejected",
+            ErrorKind::Malformed => "malformed",
+        };
+        write!(f, "{kind}: {}", self.message)
+    }
+}
+
+fn rejected(message: String) -> Error {
+    Error {
+        kind: ErrorKind::Rejected,
+        message,
+    }
+}
+
+/// Counts of what was checked.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Leaves of certified tiles re-proved.
+    pub proved: u64,
+    /// Leaves decoded (all tiles).
+    pub decoded: u64,
+    /// Leaves proved only after local subdivision.
+    pub refined: u64,
+    /// Witnesses of failed tiles confirmed.
+    pub witnesses: u64,
+}
+
+/// One claim of a valid certificate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClaimSummary {
+    /// Its name.
+    pub name: String,
+    /// Whether every tile is certified.
+    pub certified: bool,
+    /// The certified α ranges.
+    pub alpha_certified: Vec<[f64; 2]>,
+}
+
+/// A valid certificate.
+#[derive(Clone, Debug)]
+pub struct Summary {
+    /// The α range.
+    pub alpha_range: [f64; 2],
+    /// Its claims.
+    pub claims: Vec<ClaimSummary>,
+    /// What was checked.
+    pub stats: Stats,
+    /// Wall time of the check in seconds.
+    pub seconds: f64,
+}
+
+impl Summary {
+    /// The one-line report of a valid certificate `name`.
+    pub fn line(&self, name: &str) -> String {
+        let claims: Vec<String> = self
+            .claims
+            .iter()
+            .map(|c| {
+                let ranges: Vec<String> = c
+                    .alpha_certified
+                    .iter()
+                    .map(|[a, b]| format!("[{a}, {b}]"))
+                    .collect();
+                let on = if ranges.is_empty() {
+                    "no α".to_string()
+                } else {
+                    ranges.join(" ∪ ")
+                };
+                let status = if c.certified { "certified" } else { "failed" };
+                format!("{} {status} (certified on {on})", c.name)
+            })
+            .collect();
+        let s = &self.stats;
+        let refined = if s.refined > 0 {
+            format!(", {} after local subdivision", s.refined)
+        } else {
+            String::new()
+        };
+        format!(
+            "{name}: valid: {}; α ∈ [{}, {}]; {} boxes checked{refined} ({} leaves decoded, {} witnesses confirmed) in {:.3} s; MPFR precision {PREC} bits",
+            claims.join(", "),
+            self.alpha_range[0],
+            self.alpha_range[1],
+            s.proved,
+            s.decoded,
+            s.witnesses,
+            self.seconds
+        )
+    }
+}
+
+/// Checks the document in `bytes`.
+pub fn check_bytes(bytes: &[u8]) -> Result<Summary, Error> {
+    let start = Instant::now();
+    identities::established().map_err(|e| rejected(format!("cannot validate anything: {e}")))?;
+    let cert = format::parse(bytes).map_err(|message| Error {
+        kind: ErrorKind::Malformed,
+        message,
+    })?;
+    let mut stats = Stats::default();
+    let claims = check_certificate(&cert, &mut stats).map_err(rejected)?;
+    Ok(Summary {
+        alpha_range: cert.alpha_range,
+        claims,
+        stats,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// Checks the certificate file at `path` (at most `MAX_BYTES`).
+pub fn check_file(path: &Path) -> Result<Summary, Error> {
+    let start = Instant::now();
+    let bytes = format::read_limited(path).map_err(|message| Error {
+        kind: ErrorKind::Malformed,
+        message,
+    })?;
+    let mut summary = check_bytes(&bytes)?;
+    summary.seconds = start.elapsed().as_secs_f64();
+    Ok(summary)
+}
+
+fn check_certificate(
+    c: &format::Certificate,
+    stats: &mut Stats,
+) -> Result<Vec<ClaimSummary>, String> {
+    let m = &c.model;
+    if (
+        m.name.as_str(),
+        m.units.as_str(),
+        m.gravity,
+        m.table_speed,
+        m.period,
+    ) != ("relaxation-oscillator", "normalized", 1.0, 1.0, 2.0)
+    {
+        return Err(format!("model {m:?}: this checker knows the relaxation-oscillator model in normalized units (1, 1, 2)"));
+    }
+    let d = &c.display_units;
+    if !(d.gravity.is_finite()
+        && d.gravity > 0.0
+        && d.table_speed.is_finite()
+        && d.table_speed > 0.0)
+    {
+        return Err(format!("display_units {d:?} are not positive"));
+    }
+    let [lo, hi] = c.alpha_range;
+    if !(0.0 <= lo && lo <= hi && hi < 1.0) {
+        return Err(format!(
+            "alpha_range [{lo:?}, {hi:?}] is not within 0 ≤ lo ≤ hi < 1"
+        ));
+    }
+    if c.claims.is_empty() {
+        return Err("no claims".into());
+    }
+    let mut out = Vec::new();
+    for claim in &c.claims {
+        claims::check_claim(claim, c.alpha_range, stats)
+            .map_err(|e| format!("claim {:?}: {e}", claim.name))?;
+        out.push(ClaimSummary {
+            name: claim.name.clone(),
+            certified: claim.status == format::Status::Certified,
+            alpha_certified: claim.alpha_certified.clone(),
+        });
+    }
+    Ok(out)
+}
+
+const USAGE: &str = "usage: impactcheck CERTIFICATE.json...
+
+Re-validates stability certificates (format version 1) without trusting the prover: every
+tree is re-derived from its root and every leaf of every certified tile is re-proved with
+MPFR interval arithmetic. Prints one line per valid certificate; stops at the first problem.
+
+Exit codes: 0 all valid; 1 a certificate is rejected (the message names the claim, tile,
+cover, tree path and inequality); 2 unreadable, malformed, too large (64 MiB), unknown format
+version, or bad command line.";
+
+/// The command line: checks each file in turn, writes one line per valid certificate to `out`
+/// and the first problem to `err`, and returns the exit code.
+pub fn run(
+    args: impl IntoIterator<Item = OsString>,
+    out: &mut dyn Write,
+    err: &mut dyn Write,
+) -> i32 {
+    let args: Vec<OsString> = args.into_iter().collect();
+    let mut files = Vec::new();
+    let mut options_done = false;
+    for a in &args {
+        match a.to_str() {
+            Some("-h" | "--help") if !options_done => {
+                let _ = writeln!(out, "{USAGE}");
+                return 0;
+            }
+            Some("--version") if !options_done => {
+                let _ = writeln!(
+                    out,
+                    "impactcheck {} (format version {FORMAT_VERSION})",
+                    env!("CARGO_PKG_VERSION")
+                );
+                return 0;
+            }
+            Some("--") if !options_done => options_done = true,
+            Some(s) if s.starts_with('-') && !options_done => {
+                let _ = writeln!(err, "impactcheck: unknown option {s}\n{USAGE}");
+                return 2;
+            }
+            _ => files.push(a),
+        }
+    }
+    if files.is_empty() {
+        let _ = writeln!(err, "impactcheck: no certificate given\n{USAGE}");
+        return 2;
+    }
+    if let Err(e) = identities::established() {
+        let _ = writeln!(err, "impactcheck: cannot validate anything: {e}");
+        return 1;
+    }
+    for f in files {
+        let name = Path::new(f).display().to_string();
+        match check_file(Path::new(f)) {
+            Ok(s) => {
+                let _ = writeln!(out, "{}", s.line(&name));
+            }
+            Err(e) => {
+                let _ = writeln!(err, "{name}: {e}");
+                return e.exit_code();
+            }
+        }
+    }
+    0
+}

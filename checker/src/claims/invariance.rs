@@ -1,0 +1,112 @@
+//! Claim `invariance` (Proposition 1, second half; section 4.2; `proofs/invariance.md`): for
+//! every α of the tile, f̄(R(α)) ⊆ R(α), R = {b̄ ∈ 𝒜 : E(b̄) ≤ E_c(α)}.
+//!
+//! Three covers, one per chart, each the full chart; together they cover 𝒜, and each lies in
+//! one branch of f̄ (β1 ⇔ τc ∈ [0, 2): identities 0–2). Leaves:
+//! - impact `o`: inf E(box) > sup E_c(A): no point of R;
+//! - impact `b`: inf α(1 − v)(2 − τ) ≥ 0 (the image height, identity 5) and
+//!   min(sup[½(1 + α − αv)² − αβ̄], sup[H(v) − α·max(inf E(box), 0)]) ≤ inf E_c(A): both are
+//!   upper bounds of E∘f̄1 (identities 6 and 9, with E ≥ 0 on 𝒜);
+//! - flight and rising `f`: E∘F^T = E (identity 15) and the image height σ (identity 16),
+//!   resp. β̄ + 2(v − 1) (identity 17), is ≥ 0 on the box.
+
+use super::{min_upper, need, pt, strict, Chart, ClaimKind, Consts, TileRules};
+use crate::format::Witness;
+use crate::interval::I;
+use crate::model::closed as c;
+use crate::tree::Bx;
+use serde_json::Value;
+use std::collections::BTreeMap;
+
+struct Invariance;
+
+/// The claim; its settings are `{}`.
+pub fn new(settings: &Value) -> Result<Box<dyn ClaimKind>, String> {
+    let s: BTreeMap<String, Value> = strict("settings", settings)?;
+    if !s.is_empty() {
+        return Err(format!("settings {settings}: invariance has none"));
+    }
+    Ok(Box::new(Invariance))
+}
+
+struct Rules(Consts);
+
+impl ClaimKind for Invariance {
+    fn covers(&self) -> &'static [(Chart, &'static [u8])] {
+        &[
+            (Chart::Impact, b"ob"),
+            (Chart::Flight, b"f"),
+            (Chart::Rising, b"f"),
+        ]
+    }
+
+    fn tile(
+        &self,
+        alpha: &I,
+        parameters: Option<&Value>,
+        _: bool,
+    ) -> Result<Box<dyn TileRules>, String> {
+        if parameters.is_some() {
+            return Err("invariance tiles have no parameters".into());
+        }
+        Ok(Box::new(Rules(Consts::new(alpha))))
+    }
+}
+
+impl TileRules for Rules {
+    fn leaf(&self, k: usize, letter: u8, b: &Bx) -> Result<(), String> {
+        let (x, v, a, ec) = (b.side(0), b.side(1), self.0.a.clone(), &self.0.ec);
+        match (k, letter) {
+            (0, b'o') => {
+                let e = c::energy(c::impact_height(x, v.clone()), v);
+                need(ec.lt(&e), "E(b̄) > E_c(α)", &e, ec)
+            }
+            (0, b'b') => {
+                let height = c::impact_image_height(x.clone(), v.clone(), a.clone());
+                need(
+                    height.ge_f(0.0),
+                    "β̄' = α(1 − v)(2 − τ) ≥ 0",
+                    &height,
+                    &pt(0.0),
+                )?;
+                let h = c::impact_height(x, v.clone());
+                let e = c::energy(h.clone(), v.clone());
+                let floor = e
+                    .max(&pt(0.0))
+                    .inf()
+                    .cloned()
+                    .map(I::point)
+                    .unwrap_or(I::EMPTY);
+                let direct = c::post_energy(h, v.clone(), a.clone());
+                let via_h = c::potential(v, a.clone()) - a * floor;
+                let u = min_upper(&[direct, via_h]);
+                need(u.le(ec), "E(f̄(b̄)) ≤ E_c(α)", &u, ec)
+            }
+            (1, b'f') => need(x.ge_f(0.0), "image height σ ≥ 0", &x, &pt(0.0)),
+            (2, b'f') => {
+                let height = c::rising_image_height(x, v);
+                need(
+                    height.ge_f(0.0),
+                    "image height β̄ + 2(v − 1) ≥ 0",
+                    &height,
+                    &pt(0.0),
+                )
+            }
+            _ => Err("no such rule".into()),
+        }
+    }
+
+    /// A witness: a point of β1 in R(α) whose image has E > E_c(α), for certain.
+    fn witness(&self, chart: Chart, w: &Witness) -> Result<(), String> {
+        let [tau, v] = w.point;
+        if !(chart == Chart::Impact && (0.0..2.0).contains(&tau) && v < 1.0) {
+            return Err("not a point of β1 in the impact chart".into());
+        }
+        let k = Consts::new(&pt(w.alpha));
+        let h = c::impact_height(pt(tau), pt(v));
+        let e = c::energy(h.clone(), pt(v));
+        need(e.le(&k.ec), "E(b̄) ≤ E_c(α)", &e, &k.ec)?;
+        let e1 = c::post_energy(h, pt(v), k.a.clone());
+        need(k.ec.lt(&e1), "E(f̄(b̄)) > E_c(α)", &k.ec, &e1)
+    }
+}

@@ -1,0 +1,317 @@
+//! The checker's own reader of certificate format version 1 (`proofs/certificate-format.md`):
+//! strict serde records (unknown keys, duplicate keys, missing keys and wrong types are
+//! errors), extended reals as numbers or the strings "inf"/"-inf", and a size limit. Key order
+//! and whitespace carry no meaning.
+
+use serde::de::{self, Deserializer, Visitor};
+use serde::Deserialize;
+use std::fmt;
+use std::io::Read;
+use std::path::Path;
+
+/// The only format version this checker reads.
+pub const FORMAT_VERSION: u64 = 1;
+
+/// Files larger than this are refused unread.
+pub const MAX_BYTES: u64 = 64 << 20;
+
+/// An extended real: a JSON number, "inf" or "-inf"; never NaN (null is refused).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ext(pub f64);
+
+/// An extended real or null (undefined), in violation records only.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Nullable(pub Option<f64>);
+
+struct ExtVisitor;
+
+impl Visitor<'_> for ExtVisitor {
+    type Value = Ext;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a number, \"inf\" or \"-inf\"")
+    }
+    fn visit_f64<E: de::Error>(self, x: f64) -> Result<Ext, E> {
+        Ok(Ext(x))
+    }
+    fn visit_i64<E: de::Error>(self, x: i64) -> Result<Ext, E> {
+        Ok(Ext(x as f64))
+    }
+    fn visit_u64<E: de::Error>(self, x: u64) -> Result<Ext, E> {
+        Ok(Ext(x as f64))
+    }
+    fn visit_str<E: de::Error>(self, s: &str) -> Result<Ext, E> {
+        match s {
+            "inf" => Ok(Ext(f64::INFINITY)),
+            "-inf" => Ok(Ext(f64::NEG_INFINITY)),
+            _ => Err(E::invalid_value(de::Unexpected::Str(s), &self)),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Ext {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Ext, D::Error> {
+        d.deserialize_any(ExtVisitor)
+    }
+}
+
+impl<'de> Deserialize<'de> for Nullable {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Nullable, D::Error> {
+        Ok(Nullable(Option::<Ext>::deserialize(d)?.map(|e| e.0)))
+    }
+}
+
+/// `[[lo0, hi0], [lo1, hi1]]`.
+pub type BoxRecord = [[Ext; 2]; 2];
+
+/// The plain numbers of a box record.
+pub fn box_numbers(r: &BoxRecord) -> [[f64; 2]; 2] {
+    r.map(|s| s.map(|e| e.0))
+}
+
+/// `certified` or `failed`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    /// Proved.
+    Certified,
+    /// Claims nothing.
+    Failed,
+}
+
+/// The whole document.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)] // informative fields are parsed (so typed) but not used
+pub struct Certificate {
+    /// Must be `FORMAT_VERSION`.
+    pub format_version: u64,
+    /// Free text.
+    pub generator: String,
+    /// The model and its units.
+    pub model: Model,
+    /// Informative only.
+    pub display_units: DisplayUnits,
+    /// [lo, hi] with 0 ≤ lo ≤ hi < 1.
+    pub alpha_range: [f64; 2],
+    /// The claims.
+    pub claims: Vec<Claim>,
+}
+
+/// The model record.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Model {
+    /// "relaxation-oscillator".
+    pub name: String,
+    /// "normalized".
+    pub units: String,
+    /// 1.
+    pub gravity: f64,
+    /// 1.
+    pub table_speed: f64,
+    /// 2.
+    pub period: f64,
+}
+
+/// Display units (informative).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DisplayUnits {
+    /// γ.
+    pub gravity: f64,
+    /// ρ̇0.
+    pub table_speed: f64,
+}
+
+/// One claim.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)] // informative fields are parsed (so typed) but not used
+pub struct Claim {
+    /// Stable claim name.
+    pub name: String,
+    /// Free text.
+    pub statement: String,
+    /// Claim specific, parsed by the claim's module.
+    pub settings: serde_json::Value,
+    /// Certified iff every tile is.
+    pub status: Status,
+    /// Maximal unions of consecutive certified tiles.
+    pub alpha_certified: Vec<[f64; 2]>,
+    /// The α tiles.
+    pub tiles: Vec<Tile>,
+    /// Informative only, not checked.
+    pub consequences: Option<serde_json::Value>,
+}
+
+/// One α tile.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tile {
+    /// [lo, hi].
+    pub alpha: [f64; 2],
+    /// Whether the tile claims anything.
+    pub status: Status,
+    /// Claim specific, parsed by the claim's module.
+    pub parameters: Option<serde_json::Value>,
+    /// Box covers.
+    pub covers: Vec<Cover>,
+    /// Tile-level inequalities that failed (failed tiles only).
+    #[serde(default)]
+    pub tile_failures: Vec<Violation>,
+    /// Number of `x` and `r` leaves.
+    pub failed_leaves: u64,
+    /// Unproved boxes (failed tiles only).
+    #[serde(default)]
+    pub counterexamples: Vec<Counterexample>,
+}
+
+/// One subdivision tree.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Cover {
+    /// Chart name.
+    pub chart: String,
+    /// Root box in chart coordinates.
+    pub root: BoxRecord,
+    /// Number of leaves.
+    pub leaves: u64,
+    /// Greatest leaf depth.
+    pub max_depth: u32,
+    /// Pre-order code.
+    pub tree: String,
+}
+
+/// An inequality with interval values (no proof).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)] // informative fields are parsed (so typed) but not used
+pub struct Violation {
+    /// The inequality.
+    pub inequality: String,
+    /// Enclosure of its left side.
+    pub lhs: [Nullable; 2],
+    /// Enclosure of its right side.
+    pub rhs: [Nullable; 2],
+}
+
+/// An unproved box of a failed tile.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)] // informative fields are parsed (so typed) but not used
+pub struct Counterexample {
+    /// The tile.
+    pub alpha: [f64; 2],
+    /// Chart of the box.
+    pub chart: String,
+    /// `L`/`U` path from the root.
+    pub path: String,
+    /// The box in chart coordinates.
+    pub box_chart: BoxRecord,
+    /// An enclosure of it in sampled coordinates.
+    #[serde(rename = "box")]
+    pub box_sampled: BoxRecord,
+    /// The inequality that failed.
+    pub violation: Violation,
+    /// A point where it fails for certain, if one was found.
+    pub witness: Option<Witness>,
+}
+
+/// A claimed counterexample point.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)] // informative fields are parsed (so typed) but not used
+pub struct Witness {
+    /// Chart coordinates.
+    pub point: [f64; 2],
+    /// Sampled coordinates, enclosed.
+    pub sampled: BoxRecord,
+    /// The restitution coefficient.
+    pub alpha: f64,
+    /// The inequality at the point.
+    pub violation: Violation,
+}
+
+/// Reads at most `MAX_BYTES` of a file (the size is checked before and while reading).
+pub fn read_limited(path: &Path) -> Result<Vec<u8>, String> {
+    let f = std::fs::File::open(path).map_err(|e| format!("cannot open: {e}"))?;
+    let too_big = || format!("larger than the {} MiB limit", MAX_BYTES >> 20);
+    if f.metadata().map(|m| m.len() > MAX_BYTES).unwrap_or(false) {
+        return Err(too_big());
+    }
+    let mut bytes = Vec::new();
+    f.take(MAX_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("cannot read: {e}"))?;
+    if bytes.len() as u64 > MAX_BYTES {
+        return Err(too_big());
+    }
+    Ok(bytes)
+}
+
+/// Parses a document: first its version alone (so that a future version is reported as such,
+/// not as unknown keys), then the whole record strictly.
+pub fn parse(bytes: &[u8]) -> Result<Certificate, String> {
+    if bytes.len() as u64 > MAX_BYTES {
+        return Err(format!("larger than the {} MiB limit", MAX_BYTES >> 20));
+    }
+    if bytes.iter().all(u8::is_ascii_whitespace) {
+        return Err("empty file".into());
+    }
+    #[derive(Deserialize)]
+    struct Version {
+        format_version: Option<serde_json::Value>,
+    }
+    let v: Version =
+        serde_json::from_slice(bytes).map_err(|e| format!("not a JSON certificate: {e}"))?;
+    match v.format_version {
+        Some(serde_json::Value::Number(n)) if n.as_u64() == Some(FORMAT_VERSION) => {}
+        Some(other) => {
+            return Err(format!(
+            "format_version {other} is not supported (this checker reads version {FORMAT_VERSION})"
+        ))
+        }
+        None => return Err("no format_version".into()),
+    }
+    serde_json::from_slice(bytes).map_err(|e| format!("malformed certificate: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn extended_reals() {
+        let v: Vec<Ext> = serde_json::from_str("[1, -2.5, \"inf\", \"-inf\", 1e-300]").unwrap();
+        assert_eq!(
+            v,
+            [1.0, -2.5, f64::INFINITY, f64::NEG_INFINITY, 1e-300].map(Ext)
+        );
+        for bad in ["null", "\"nan\"", "\"Inf\"", "1e999", "[1]", "true"] {
+            assert!(serde_json::from_str::<Ext>(bad).is_err(), "{bad}");
+        }
+        let n: [Nullable; 2] = serde_json::from_str("[null, \"inf\"]").unwrap();
+        assert_eq!(n, [Nullable(None), Nullable(Some(f64::INFINITY))]);
+        // Shortest round-trip decimals parse to the same double.
+        let x = 0.31246874999999996f64;
+        assert_eq!(serde_json::from_str::<Ext>(&format!("{x:?}")).unwrap().0, x);
+    }
+
+    #[test]
+    fn versions_and_garbage() {
+        assert!(parse(b"").unwrap_err().contains("empty"));
+        assert!(parse(b"  \n").unwrap_err().contains("empty"));
+        assert!(parse(b"{\"format_version\": 2, \"x\": 1}")
+            .unwrap_err()
+            .contains("not supported"));
+        assert!(parse(b"{\"format_version\": \"1\"}")
+            .unwrap_err()
+            .contains("not supported"));
+        assert!(parse(b"{}").unwrap_err().contains("no format_version"));
+        assert!(parse(b"{\"format_version\": 1, \"claims\": [").is_err());
+        assert!(parse(b"[1, 2]").is_err());
+        assert!(parse(&[0xff, 0xfe]).is_err());
+        let deep = "[".repeat(100_000);
+        assert!(parse(deep.as_bytes()).is_err());
+    }
+}
