@@ -1,1 +1,26 @@
-//! The puck juggler of Bühler, Koditschek and Kindlmann (work in progress: see issue 5).
+//! The puck juggler of Bühler, Koditschek & Kindlmann (1988): a puck on a frictionless inclined
+//! plane batted by a bar turning about the origin (issue 5, `proofs/puck.md`).
+//!
+//! Modules, one concept each:
+//! - [`model`]: the impact map (1)–(3) and the discrete control system (4);
+//! - [`dual`]: forward-mode dual numbers, for the Jacobians;
+//! - [`task`]: the task point w*, the fixing input u* (Proposition 3.1), parameter boxes;
+//! - [`jacobian`]: A = D_w f, B = D_u f by AD, and the paper's matrices;
+//! - [`imatrix`]: interval matrices (determinant, characteristic polynomial, Cholesky);
+//! - [`tree`]: N-dimensional subdivision trees;
+//! - [`controllability`]: Proposition 3.2 by a 4 × 4 minor, and κ(C);
+//! - [`poles`]: pole placement for the affine law (5);
+//! - [`lyapunov`]: the discrete Lyapunov equation and the spectral-radius certificate;
+//! - [`containment`]: the certified radius r of S_r (invariance, contraction, physical bounds);
+//! - [`simulate`]: floating-point closed-loop orbits, the outer estimate, continuous flight;
+//! - [`certificate`]: the puck certificate (`proofs/puck-certificate-format.md`);
+//! - [`sweep`]: the map of the task plane and its plot;
+//! - [`cli`]: the `puck` command.
+
+pub mod controllability;
+pub mod dual;
+pub mod imatrix;
+pub mod jacobian;
+pub mod model;
+pub mod task;
+pub mod tree;
