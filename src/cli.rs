@@ -28,6 +28,20 @@ pub enum Command {
     Verify(VerifyArgs),
     /// Show what a certificate claims, which claims failed and where (counterexample boxes in
     /// sampled and impact coordinates), optionally with a picture of the phase plane.
+    ///
+    /// Lists every claim and, for each failed tile, its counterexample boxes in sampled
+    /// coordinates (β̄, β̄̇) and in impact coordinates (time to collision τc, table and ball
+    /// velocity at the impact), the violated inequality with its interval values, and the
+    /// certified orbit of the selected tile's first counterexample.
+    ///
+    /// One tile is selected for the detailed listing and the picture: by default the first
+    /// failed tile of the first failed claim, else the first tile of the first claim; --claim
+    /// and --alpha choose another.
+    ///
+    /// Exit codes: 0 every claim of the certificate is certified; 1 some claim failed; 2 the
+    /// certificate is missing or not a certificate, a bad option (e.g. --plot FILE.pdf, an
+    /// unknown --claim, an --alpha outside the claim's tiles), or the picture could not be
+    /// written (nothing is written then).
     Inspect(InspectArgs),
     /// Measure boxes per second for each claim and the wall time of the reference run.
     Bench(BenchArgs),
@@ -107,15 +121,27 @@ pub struct VerifyArgs {
     pub min_alpha_width: f64,
 }
 
-/// Arguments of `inspect`.
+/// Arguments of `inspect` (its help text is on `Command::Inspect`).
 #[derive(Debug, Args)]
 pub struct InspectArgs {
     /// The certificate to inspect.
     pub certificate: PathBuf,
 
-    /// Draw the phase plane (regions, box cover, counterexamples) to FILE.svg or FILE.png.
+    /// Draw the selected tile's phase plane (β̄ horizontal, β̄̇ vertical: 𝒜, β1, β2, ∂β2, R,
+    /// 𝒦, e1, e_K, the box cover coloured by how each box was proved, failing boxes and the
+    /// counterexample orbit) to FILE.svg or FILE.png. PNG text uses DejaVu Sans
+    /// (/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf); without it the PNG has no text.
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
+
+    /// Select this claim (energy-loss, invariance, contraction, …) for the detailed listing and
+    /// the picture.
+    #[arg(long, value_name = "NAME")]
+    pub claim: Option<String>,
+
+    /// Select the selected claim's tile that contains this restitution coefficient.
+    #[arg(long, value_name = "A")]
+    pub alpha: Option<f64>,
 
     /// Summary format on stdout.
     #[arg(long, value_enum, default_value_t = Format::Text)]

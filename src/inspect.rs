@@ -1,79 +1,509 @@
-//! `impactcert inspect CERTIFICATE`: what a certificate claims, which claims failed, and where:
-//! each counterexample box in sampled coordinates (β̄, β̄̇) and in impact coordinates (time to
-//! collision τc, table and ball velocity at the impact), with the violated inequality.
+//! `impactcert inspect CERTIFICATE`: what a certificate claims, which claims failed, and where.
+//!
+//! For each failed tile it reports the counterexample boxes in sampled coordinates (β̄, β̄̇) and in
+//! impact coordinates (time to collision τc, table velocity ρ̇ = 1 − τc and ball velocity
+//! β̄̇ − τc at the impact, whose difference β̄̇ − 1 is the approach velocity), the violated
+//! inequality with its interval values, and, for the selected tile, the certified orbit of its
+//! first counterexample: the states f̄ᵏ(b̄0) enclosed by interval arithmetic, each step taking the
+//! branch its guard decides. Text for people, `--format json` for programs; `--plot` hands the
+//! selected tile and the orbit to `crate::plot`.
 
-use crate::certificate::{Certificate, Counterexample, Status};
+use crate::certificate::{Certificate, ClaimRecord, Counterexample, ExtF64, Status, TileRecord};
 use crate::cli::{Format, InspectArgs};
 use crate::error::Error;
-use crate::interval::{iv, ONE};
-use serde_json::json;
+use crate::interval::{iv, pt, I, ONE};
+use crate::oscillator::model;
+use crate::plot::{self, Extras, ImageFormat, LabelledPoint, Orbit, OrbitKind, PointKind};
+use crate::units::Units;
+use serde::Serialize;
+use serde_json::{json, Value};
 use std::fmt::Write;
 
-/// Impact coordinates of a sampled box: (τc, table velocity 1 − τc, ball velocity β̄̇ − τc),
-/// enclosed; `None` when the box reaches β̄̇ ≥ 1 (no impact).
-pub fn impact_coordinates(b: &[[f64; 2]; 2]) -> Option<[[f64; 2]; 3]> {
-    let h = iv(b[0][0], b[0][1]);
-    let v = iv(b[1][0], b[1][1]);
-    if !(v.sup() < 1.0) {
+/// The tile shown in detail and drawn: indices into the certificate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Selection {
+    /// Index of the claim.
+    pub claim: usize,
+    /// Index of the tile within the claim.
+    pub tile: usize,
+}
+
+/// Chooses the claim (`name`, else the first failed claim, else the first) and its tile (the
+/// one containing `alpha`, else the first failed tile, else the first).
+pub fn select(
+    cert: &Certificate,
+    name: Option<&str>,
+    alpha: Option<f64>,
+) -> Result<Selection, Error> {
+    let names = || {
+        cert.claims
+            .iter()
+            .map(|c| c.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let claim = match name {
+        Some(n) => cert
+            .claims
+            .iter()
+            .position(|c| c.name == n)
+            .ok_or_else(|| {
+                Error::input(format!(
+                    "--claim {n}: the certificate has no such claim (it has: {})",
+                    names()
+                ))
+            })?,
+        None => cert
+            .claims
+            .iter()
+            .position(|c| c.status == Status::Failed)
+            .unwrap_or(0),
+    };
+    let c = cert
+        .claims
+        .get(claim)
+        .filter(|c| !c.tiles.is_empty())
+        .ok_or_else(|| Error::input("the certificate has no claim with a tile to inspect"))?;
+    let tile = match alpha {
+        Some(a) => c
+            .tiles
+            .iter()
+            .position(|t| t.alpha[0] <= a && a <= t.alpha[1])
+            .ok_or_else(|| {
+                Error::input(format!(
+                    "--alpha {a}: no tile of claim {} contains it (its tiles cover [{}, {}])",
+                    c.name,
+                    c.tiles[0].alpha[0],
+                    c.tiles[c.tiles.len() - 1].alpha[1]
+                ))
+            })?,
+        None => c
+            .tiles
+            .iter()
+            .position(|t| t.status == Status::Failed)
+            .unwrap_or(0),
+    };
+    Ok(Selection { claim, tile })
+}
+
+/// Where and how a ball of a box meets the table: enclosures of τc, ρ̇(τc) = 1 − τc, the ball's
+/// velocity β̄̇ − τc and the approach velocity β̄̇ − 1 (normalized units).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ImpactCoordinates {
+    /// Time from the table's launch to the collision.
+    pub time_to_collision: [f64; 2],
+    /// Table velocity at the impact.
+    pub table_velocity: [f64; 2],
+    /// Ball velocity just before the impact.
+    pub ball_velocity: [f64; 2],
+    /// Ball minus table velocity just before the impact.
+    pub relative_velocity: [f64; 2],
+}
+
+fn bounds(x: I) -> [f64; 2] {
+    if x.is_empty() {
+        [f64::NAN, f64::NAN]
+    } else {
+        // + 0.0 turns the −0 that an interval reports for a zero lower bound into 0.
+        [x.inf() + 0.0, x.sup() + 0.0]
+    }
+}
+
+/// The impact coordinates of collision time τ and sampled velocity v.
+fn from_collision_time(tau: I, v: I) -> ImpactCoordinates {
+    ImpactCoordinates {
+        time_to_collision: bounds(tau),
+        table_velocity: bounds(ONE - tau),
+        ball_velocity: bounds(v - tau),
+        relative_velocity: bounds(v - ONE),
+    }
+}
+
+/// The impact coordinates of the sampled states (h, v) if every one of them is certainly hit
+/// within the period (β̄̇ < 1 and τc = β̄/(1 − β̄̇) < 2).
+fn from_sampled(h: I, v: I) -> Option<ImpactCoordinates> {
+    if !(v.sup() < 1.0 && h.inf() >= 0.0) {
         return None;
     }
     let tau = h / (ONE - v);
-    let table = ONE - tau;
-    let ball = v - tau;
-    Some([tau, table, ball].map(|x| [x.inf(), x.sup()]))
+    (tau.sup() < 2.0).then(|| from_collision_time(tau, v))
 }
 
-fn plain(b: &[[crate::certificate::ExtF64; 2]; 2]) -> [[f64; 2]; 2] {
-    [[b[0][0].0, b[0][1].0], [b[1][0].0, b[1][1].0]]
+fn interval(p: &[ExtF64; 2]) -> I {
+    iv(p[0].0, p[1].0)
 }
 
-fn describe(c: &Counterexample) -> String {
-    let b = plain(&c.box_sampled);
-    let mut s = format!(
-        "    α ∈ [{}, {}], {} chart path {}\n      sampled: β̄ ∈ [{:.6}, {:.6}], β̄̇ ∈ [{:.6}, {:.6}]\n",
-        c.alpha[0], c.alpha[1], c.chart, c.path, b[0][0], b[0][1], b[1][0], b[1][1]
-    );
-    if let Some([tau, table, ball]) = impact_coordinates(&b) {
-        let _ = writeln!(
-            s,
-            "      impact:  τc ∈ [{:.6}, {:.6}], table velocity ∈ [{:.6}, {:.6}], ball velocity ∈ [{:.6}, {:.6}]",
-            tau[0], tau[1], table[0], table[1], ball[0], ball[1]
-        );
+/// Impact coordinates of a counterexample box: read off the chart box in the `impact` chart
+/// (τ is its first coordinate), computed from the sampled box in the `sampled` chart when the
+/// guard decides it, and `None` in the flight and rising charts (no impact in the period).
+pub fn counterexample_impact(cx: &Counterexample) -> Option<ImpactCoordinates> {
+    match cx.chart.as_str() {
+        "impact" => Some(from_collision_time(
+            interval(&cx.box_chart[0]),
+            interval(&cx.box_chart[1]),
+        )),
+        "sampled" => from_sampled(interval(&cx.box_sampled[0]), interval(&cx.box_sampled[1])),
+        _ => None,
     }
+}
+
+/// Impact coordinates of a counterexample's witness point, as for its box.
+pub fn witness_impact(cx: &Counterexample) -> Option<ImpactCoordinates> {
+    let w = cx.witness.as_ref()?;
+    match cx.chart.as_str() {
+        "impact" => Some(from_collision_time(pt(w.point[0]), pt(w.point[1]))),
+        "sampled" => from_sampled(interval(&w.sampled[0]), interval(&w.sampled[1])),
+        _ => None,
+    }
+}
+
+/// The branch an orbit step took.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Branch {
+    /// β1: the ball is hit (f̄1).
+    Impact,
+    /// β2: the ball flies through the period (f̄2 = F^T).
+    Flight,
+    /// The enclosure meets ∂β2 or leaves 𝒜: the orbit stops.
+    Undecided,
+}
+
+/// One state of a certified orbit and what happens to it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct OrbitStep {
+    /// Enclosure of the state (β̄, β̄̇).
+    pub state: [[f64; 2]; 2],
+    /// Enclosure of its energy E = β̄ + β̄̇²/2.
+    pub energy: [f64; 2],
+    /// Whether the state certainly lies in R (E ≤ E_c(α)).
+    pub in_r: bool,
+    /// The branch its guard decides (absent for the last state).
+    pub next: Option<Branch>,
+    /// Time to collision when the branch is an impact.
+    pub time_to_collision: Option<[f64; 2]>,
+}
+
+/// The certified orbit of a counterexample.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CertifiedOrbit {
+    /// The restitution coefficient (the witness's, else the tile's lower end).
+    pub alpha: f64,
+    /// "witness" or "box centre".
+    pub start: &'static str,
+    /// E_c(α) (lower end of its enclosure).
+    pub energy_cap: f64,
+    /// The states f̄ᵏ(b̄0), k = 0, 1, ….
+    pub steps: Vec<OrbitStep>,
+}
+
+/// How many returns an orbit is followed for.
+pub const ORBIT_RETURNS: usize = 10;
+
+/// Follows (h, v) for up to `returns` returns at α, enclosing every state; stops early when the
+/// guard g = β̄/2 + β̄̇ − 1 cannot be decided (β1: g < 0 with β̄ ≥ 0; β2: g ≥ 0, since ∂β2 ⊂ β2).
+pub fn certified_orbit(h: I, v: I, alpha: f64, returns: usize) -> Vec<OrbitStep> {
+    let a = pt(alpha);
+    let cap = model::energy_cap(a);
+    let (mut h, mut v) = (h, v);
+    let mut steps = Vec::new();
+    for k in 0..=returns {
+        let e = model::energy(h, v);
+        let g = model::impact_guard(h, v);
+        let branch = if h.is_empty() || v.is_empty() || h.inf() < 0.0 {
+            Branch::Undecided
+        } else if g.sup() < 0.0 {
+            Branch::Impact
+        } else if g.inf() >= 0.0 {
+            Branch::Flight
+        } else {
+            Branch::Undecided
+        };
+        let last = k == returns || branch == Branch::Undecided;
+        steps.push(OrbitStep {
+            state: [bounds(h), bounds(v)],
+            energy: bounds(e),
+            in_r: !e.is_empty() && h.inf() >= 0.0 && e.sup() <= cap.inf(),
+            next: if k == returns { None } else { Some(branch) },
+            time_to_collision: (branch == Branch::Impact && !last)
+                .then(|| bounds(model::time_to_collision(h, v))),
+        });
+        if last {
+            break;
+        }
+        (h, v) = match branch {
+            Branch::Impact => model::impact_map(h, v, a),
+            _ => model::flight_map(h, v),
+        };
+    }
+    steps
+}
+
+/// The orbit of a counterexample: from its witness if it has one, else from its box's centre.
+pub fn counterexample_orbit(t: &TileRecord, cx: &Counterexample) -> Option<CertifiedOrbit> {
+    let (h, v, alpha, start) = match &cx.witness {
+        Some(w) => (
+            interval(&w.sampled[0]),
+            interval(&w.sampled[1]),
+            w.alpha,
+            "witness",
+        ),
+        None => {
+            let chart = plot::chart_named(&cx.chart)?;
+            let b = crate::certificate::record_box(&cx.box_chart);
+            let c = b.centre();
+            let (h, v) = chart.to_sampled(pt(c[0]), pt(c[1]));
+            (h, v, t.alpha[0], "box centre")
+        }
+    };
+    if h.is_empty() || v.is_empty() || !(h.inf().is_finite() && v.inf().is_finite()) {
+        return None;
+    }
+    Some(CertifiedOrbit {
+        alpha,
+        start,
+        energy_cap: model::energy_cap(pt(alpha)).inf(),
+        steps: certified_orbit(h, v, alpha, ORBIT_RETURNS),
+    })
+}
+
+/// The first counterexample of the selected tile and its orbit.
+fn selected_orbit(cert: &Certificate, sel: Selection) -> Option<(usize, CertifiedOrbit)> {
+    let t = &cert.claims[sel.claim].tiles[sel.tile];
+    t.counterexamples
+        .iter()
+        .enumerate()
+        .find_map(|(i, cx)| counterexample_orbit(t, cx).map(|o| (i, o)))
+}
+
+fn fmt_alpha(a: &[f64; 2]) -> String {
+    if a[0] == a[1] {
+        format!("α = {}", a[0])
+    } else {
+        format!("α ∈ [{}, {}]", a[0], a[1])
+    }
+}
+
+fn fmt_ranges(rs: &[[f64; 2]]) -> String {
+    if rs.is_empty() {
+        "none".into()
+    } else {
+        rs.iter()
+            .map(|r| format!("[{}, {}]", r[0], r[1]))
+            .collect::<Vec<_>>()
+            .join(" ∪ ")
+    }
+}
+
+/// "[lo, hi]" of an enclosure scaled to display units, with 6 decimals.
+fn fmt_iv(x: [f64; 2], scale: f64) -> String {
+    let z = |v: f64| if v == 0.0 { 0.0 } else { v * scale };
+    format!("[{:.6}, {:.6}]", z(x[0]), z(x[1]))
+}
+
+fn plain(p: &[ExtF64; 2]) -> [f64; 2] {
+    [p[0].0, p[1].0]
+}
+
+/// The "units:" line of the report.
+fn units_line(u: &Units) -> String {
+    if u.is_normalized() {
+        "units: normalized (γ = 1, ρ̇0 = 1, T = 2)".into()
+    } else {
+        format!(
+            "units: γ = {}, ρ̇0 = {} (heights × {}, velocities × {}, times × {} of the normalized \
+             values); inequality values are normalized",
+            u.gravity,
+            u.table_speed,
+            u.length(),
+            u.velocity(),
+            u.time()
+        )
+    }
+}
+
+/// The lines describing one impact.
+fn impact_line(i: &ImpactCoordinates, u: &Units) -> String {
+    format!(
+        "τc ∈ {}, table velocity ∈ {}, ball velocity ∈ {} (approach {})",
+        fmt_iv(i.time_to_collision, u.time()),
+        fmt_iv(i.table_velocity, u.velocity()),
+        fmt_iv(i.ball_velocity, u.velocity()),
+        fmt_iv(i.relative_velocity, u.velocity())
+    )
+}
+
+/// The name of a chart's first coordinate.
+fn chart_coordinate(chart: &str) -> &'static str {
+    match chart {
+        "impact" => "τ",
+        "flight" => "σ",
+        _ => "β̄",
+    }
+}
+
+/// One counterexample, numbered `n`, indented by six spaces.
+fn describe(n: usize, cx: &Counterexample, u: &Units) -> String {
+    let b = &cx.box_sampled;
+    let mut s = format!(
+        "    #{n} {} chart, path {} ({} splits)\n      sampled: β̄ ∈ {}, β̄̇ ∈ {}\n",
+        cx.chart,
+        cx.path,
+        cx.path.len(),
+        fmt_iv(plain(&b[0]), u.length()),
+        fmt_iv(plain(&b[1]), u.velocity())
+    );
+    match counterexample_impact(cx) {
+        Some(i) => {
+            let _ = writeln!(s, "      impact:  {}", impact_line(&i, u));
+        }
+        None => {
+            let _ = writeln!(s, "      impact:  none in this period (β2)");
+        }
+    }
+    let v = &cx.violation;
     let _ = writeln!(
         s,
-        "      {} fails: lhs ∈ [{:.6e}, {:.6e}], rhs ∈ [{:.6e}, {:.6e}]",
-        c.violation.inequality,
-        c.violation.lhs[0].0,
-        c.violation.lhs[1].0,
-        c.violation.rhs[0].0,
-        c.violation.rhs[1].0
+        "      violated: {}: lhs ∈ [{:.9}, {:.9}], rhs ∈ [{:.9}, {:.9}] (sup lhs − inf rhs = {:.3e})",
+        v.inequality,
+        v.lhs[0].0,
+        v.lhs[1].0,
+        v.rhs[0].0,
+        v.rhs[1].0,
+        v.lhs[1].0 - v.rhs[0].0
     );
-    if let Some(w) = &c.witness {
+    if let Some(w) = &cx.witness {
+        let wv = &w.violation;
         let _ = writeln!(
             s,
-            "      certified counterexample at α = {}, point {:?}: {} is [{:.6e}, {:.6e}] vs [{:.6e}, {:.6e}]",
+            "      witness at α = {}: ({}, β̄̇) = ({}, {}), β̄ ∈ {}: lhs ∈ [{:.9}, {:.9}] > rhs ∈ [{:.9}, {:.9}] by ≥ {:.3e}",
             w.alpha,
-            w.point,
-            w.violation.inequality,
-            w.violation.lhs[0].0,
-            w.violation.lhs[1].0,
-            w.violation.rhs[0].0,
-            w.violation.rhs[1].0
+            chart_coordinate(&cx.chart),
+            w.point[0],
+            w.point[1],
+            fmt_iv(plain(&w.sampled[0]), u.length()),
+            wv.lhs[0].0,
+            wv.lhs[1].0,
+            wv.rhs[0].0,
+            wv.rhs[1].0,
+            wv.lhs[0].0 - wv.rhs[1].0
+        );
+        if let Some(i) = witness_impact(cx) {
+            let _ = writeln!(s, "        its impact: {}", impact_line(&i, u));
+        }
+    }
+    s
+}
+
+/// How many counterexamples are shown for a tile that is not selected.
+const BRIEF_COUNTEREXAMPLES: usize = 3;
+
+/// The failed tiles of a claim, with their counterexamples (all of them for the selected tile).
+fn failed_tiles(c: &ClaimRecord, selected: Option<usize>, u: &Units) -> String {
+    let mut s = String::new();
+    for (i, t) in c.tiles.iter().enumerate() {
+        if t.status != Status::Failed {
+            continue;
+        }
+        let boxes: u64 = t.covers.iter().map(|cv| cv.leaves).sum();
+        let _ = writeln!(
+            s,
+            "  tile {} of {}, {}: {} of {boxes} boxes unproved, {} counterexamples listed",
+            i + 1,
+            c.tiles.len(),
+            fmt_alpha(&t.alpha),
+            t.failed_leaves,
+            t.counterexamples.len()
+        );
+        for f in &t.tile_failures {
+            let _ = writeln!(
+                s,
+                "    tile inequality {} fails: lhs ∈ [{:.9}, {:.9}], rhs ∈ [{:.9}, {:.9}]",
+                f.inequality, f.lhs[0].0, f.lhs[1].0, f.rhs[0].0, f.rhs[1].0
+            );
+        }
+        let shown = if Some(i) == selected {
+            t.counterexamples.len()
+        } else {
+            BRIEF_COUNTEREXAMPLES
+        };
+        for (n, cx) in t.counterexamples.iter().take(shown).enumerate() {
+            s.push_str(&describe(n + 1, cx, u));
+        }
+        if t.counterexamples.len() > shown {
+            let _ = writeln!(
+                s,
+                "    … {} more (select this tile with --claim {} --alpha {} to list them)",
+                t.counterexamples.len() - shown,
+                c.name,
+                t.alpha[0]
+            );
+        }
+    }
+    s
+}
+
+/// `s` padded with spaces to `width` columns (combining marks take no column).
+fn pad(s: &str, width: usize) -> String {
+    let columns = s
+        .chars()
+        .filter(|c| !('\u{300}'..='\u{36f}').contains(c))
+        .count();
+    format!("{s}{}", " ".repeat(width.saturating_sub(columns)))
+}
+
+/// The orbit as a table.
+fn orbit_text(n: usize, o: &CertifiedOrbit, u: &Units) -> String {
+    let mut s = format!(
+        "  certified orbit of counterexample #{} (from its {}) at α = {}, E_c(α) = {:.6}:\n",
+        n + 1,
+        o.start,
+        o.alpha,
+        o.energy_cap * u.energy()
+    );
+    let _ = writeln!(
+        s,
+        "    {:>2}  {} {} {} then",
+        "k",
+        pad("β̄", 27),
+        pad("β̄̇", 27),
+        pad("E", 12)
+    );
+    for (k, st) in o.steps.iter().enumerate() {
+        let then = match (st.next, st.time_to_collision) {
+            (Some(Branch::Impact), Some(tau)) => {
+                format!("impact after τc ∈ {}", fmt_iv(tau, u.time()))
+            }
+            (Some(Branch::Impact), None) => "impact".into(),
+            (Some(Branch::Flight), _) => "flight (no impact)".into(),
+            (Some(Branch::Undecided), _) => "branch undecided: stop".into(),
+            (None, _) => String::new(),
+        };
+        let notes = [if st.in_r { "in R" } else { "" }, then.as_str()];
+        let notes: Vec<&str> = notes.into_iter().filter(|n| !n.is_empty()).collect();
+        let _ = writeln!(
+            s,
+            "    {k:>2}  {:<27} {:<27} {:<12} {}",
+            fmt_iv(st.state[0], u.length()),
+            fmt_iv(st.state[1], u.velocity()),
+            format!("{:.6}", st.energy[1] * u.energy()),
+            notes.join("; ")
         );
     }
     s
 }
 
-/// The text report of a certificate.
-pub fn text(cert: &Certificate) -> String {
+/// The text report of a certificate, with the selected tile in detail.
+pub fn text(cert: &Certificate, sel: Selection) -> String {
+    let u = units(cert);
     let mut s = format!(
-        "{} certificate (format {}), α ∈ [{}, {}], written by {}\n",
+        "{} certificate (format {}), α ∈ [{}, {}], written by {}\n{}\n",
         cert.model.name,
         cert.format_version,
         cert.alpha_range[0],
         cert.alpha_range[1],
-        cert.generator
+        cert.generator,
+        units_line(&u)
     );
     for c in &cert.claims {
         let boxes: u64 = c
@@ -84,58 +514,203 @@ pub fn text(cert: &Certificate) -> String {
             .sum();
         let _ = writeln!(
             s,
-            "  {} {}: {} tiles, {} boxes, certified α: {:?}",
+            "  {:<12} {:<10} {} tiles, {boxes} boxes, certified α: {}",
             c.name,
             match c.status {
                 Status::Certified => "certified",
                 Status::Failed => "FAILED",
             },
             c.tiles.len(),
-            boxes,
-            c.alpha_certified
+            fmt_ranges(&c.alpha_certified)
         );
-        for t in c.tiles.iter().filter(|t| t.status == Status::Failed) {
-            let _ = writeln!(
-                s,
-                "   failed tile α ∈ [{}, {}]: {} unproved boxes",
-                t.alpha[0], t.alpha[1], t.failed_leaves
-            );
-            for f in &t.tile_failures {
-                let _ = writeln!(s, "    tile inequality {} fails", f.inequality);
-            }
-            for cx in &t.counterexamples {
-                s.push_str(&describe(cx));
-            }
+    }
+    for (ci, c) in cert.claims.iter().enumerate() {
+        if c.status == Status::Failed {
+            let _ = writeln!(s, "failed claim {}: {}", c.name, c.statement);
+            let selected = (ci == sel.claim).then_some(sel.tile);
+            s.push_str(&failed_tiles(c, selected, &u));
         }
+    }
+    let c = &cert.claims[sel.claim];
+    let t = &c.tiles[sel.tile];
+    let _ = writeln!(
+        s,
+        "selected: {} tile {} of {}, {} ({}; --claim and --alpha select another)",
+        c.name,
+        sel.tile + 1,
+        c.tiles.len(),
+        fmt_alpha(&t.alpha),
+        match t.status {
+            Status::Certified => "certified",
+            Status::Failed => "failed",
+        }
+    );
+    if let Some((n, o)) = selected_orbit(cert, sel) {
+        s.push_str(&orbit_text(n, &o, &u));
     }
     s
 }
 
+/// The display units recorded in the certificate (normalized when they are not valid).
+fn units(cert: &Certificate) -> Units {
+    Units::new(cert.display_units.gravity, cert.display_units.table_speed).unwrap_or_default()
+}
+
+/// A counterexample as JSON, with the impact coordinates of its box and of its witness.
+fn counterexample_json(cx: &Counterexample) -> Value {
+    let mut v = serde_json::to_value(cx).unwrap_or(Value::Null);
+    if let Value::Object(m) = &mut v {
+        m.insert("impact".into(), json!(counterexample_impact(cx)));
+        if let Some(Value::Object(w)) = m.get_mut("witness") {
+            w.insert("impact".into(), json!(witness_impact(cx)));
+        }
+    }
+    v
+}
+
+/// The JSON report: every claim with its failed tiles and counterexamples (with impact
+/// coordinates, normalized units), the selection and the orbit.
+pub fn json_report(cert: &Certificate, sel: Selection, plot: Option<&std::path::Path>) -> Value {
+    let claims: Vec<Value> = cert
+        .claims
+        .iter()
+        .map(|c| {
+            let failed: Vec<Value> = c
+                .tiles
+                .iter()
+                .filter(|t| t.status == Status::Failed)
+                .map(|t| {
+                    json!({
+                        "alpha": t.alpha,
+                        "failed_leaves": t.failed_leaves,
+                        "boxes": t.covers.iter().map(|cv| cv.leaves).sum::<u64>(),
+                        "tile_failures": t.tile_failures,
+                    })
+                })
+                .collect();
+            json!({
+                "name": c.name,
+                "status": c.status,
+                "alpha_certified": c.alpha_certified,
+                "tiles": c.tiles.len(),
+                "boxes": c.tiles.iter().flat_map(|t| &t.covers).map(|cv| cv.leaves).sum::<u64>(),
+                "failed_tiles": failed,
+                "counterexamples": c.tiles.iter().flat_map(|t| &t.counterexamples)
+                    .map(counterexample_json).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    let c = &cert.claims[sel.claim];
+    let orbit = selected_orbit(cert, sel).map(|(n, o)| {
+        let mut v = json!(o);
+        if let Value::Object(m) = &mut v {
+            m.insert("counterexample".into(), json!(n));
+        }
+        v
+    });
+    json!({
+        "model": cert.model.name,
+        "alpha_range": cert.alpha_range,
+        "display_units": cert.display_units,
+        "claims": claims,
+        "selected": {"claim": c.name, "tile": sel.tile, "alpha": c.tiles[sel.tile].alpha},
+        "orbit": orbit,
+        "plot": plot.map(|p| p.display().to_string()),
+    })
+}
+
+/// The orbit and its start as additions to the picture.
+fn plot_extras(cert: &Certificate, sel: Selection) -> Extras {
+    let mut extras = Extras::default();
+    if let Some((n, o)) = selected_orbit(cert, sel) {
+        let mid = |x: [f64; 2]| 0.5 * (x[0] + x[1]);
+        let states: Vec<plot::Pt> = o
+            .steps
+            .iter()
+            .map(|s| [mid(s.state[0]), mid(s.state[1])])
+            .collect();
+        extras.points.push(LabelledPoint {
+            label: format!("b̄0: start of the orbit (counterexample #{})", n + 1),
+            tag: "b̄0".into(),
+            at: states[0],
+            kind: PointKind::Other,
+        });
+        extras.orbits.push(Orbit {
+            label: format!(
+                "certified orbit f̄ᵏ(b̄0), k ≤ {}, α = {} (from the {})",
+                states.len() - 1,
+                o.alpha,
+                o.start
+            ),
+            states,
+            closed: false,
+            kind: OrbitKind::Counterexample,
+        });
+    }
+    extras
+}
+
 /// Runs `inspect`: exit 0 if every claim is certified, 1 otherwise.
 pub fn run(args: &InspectArgs) -> Result<i32, Error> {
+    let format = args.plot.as_deref().map(ImageFormat::of).transpose()?;
     let cert = Certificate::read(&args.certificate)?;
-    if let Some(plot) = &args.plot {
-        return Err(Error::input(format!(
-            "--plot {}: plotting is not available in this build",
-            plot.display()
-        )));
+    let sel = select(&cert, args.claim.as_deref(), args.alpha)?;
+    if let (Some(path), Some(_)) = (&args.plot, format) {
+        let scene = plot::scene(&cert, sel.claim, sel.tile, plot_extras(&cert, sel))?;
+        plot::write(path, &scene)?;
+        eprintln!("impactcert: picture written to {}", path.display());
     }
     match args.format {
-        Format::Text => print!("{}", text(&cert)),
+        Format::Text => print!("{}", text(&cert, sel)),
         Format::Json => {
-            let doc = json!({
-                "model": cert.model.name,
-                "alpha_range": cert.alpha_range,
-                "claims": cert.claims.iter().map(|c| json!({
-                    "name": c.name,
-                    "status": c.status,
-                    "alpha_certified": c.alpha_certified,
-                    "counterexamples": c.tiles.iter().flat_map(|t| &t.counterexamples).collect::<Vec<_>>(),
-                })).collect::<Vec<_>>(),
-            });
+            let doc = json_report(&cert, sel, args.plot.as_deref());
             println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
         }
     }
     let ok = cert.claims.iter().all(|c| c.status == Status::Certified);
     Ok(if ok { 0 } else { 1 })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn impact_coordinates_of_a_collision_time() {
+        let i = from_collision_time(pt(0.5), pt(-1.0));
+        assert_eq!(i.time_to_collision, [0.5, 0.5]);
+        assert_eq!(i.table_velocity, [0.5, 0.5]);
+        assert_eq!(i.ball_velocity, [-1.5, -1.5]);
+        assert_eq!(i.relative_velocity, [-2.0, -2.0]);
+        assert!(from_sampled(pt(3.0), pt(0.0)).is_none(), "τc = 3 ≥ T");
+        assert!(from_sampled(pt(0.5), pt(1.0)).is_none(), "never hit");
+        let s = from_sampled(pt(1.0), pt(-1.0)).unwrap();
+        assert_eq!(s.time_to_collision, [0.5, 0.5]);
+    }
+
+    #[test]
+    fn orbit_of_the_fixed_point_stays_there() {
+        let a = 0.25;
+        let (h, v) = model::fixed_point(a);
+        let steps = certified_orbit(pt(h), pt(v), a, 4);
+        assert_eq!(steps.len(), 5);
+        for s in &steps {
+            assert!((s.state[0][0] - h).abs() < 1e-12 && (s.state[1][1] - v).abs() < 1e-12);
+            assert!(s.in_r);
+        }
+        assert!(steps[..4].iter().all(|s| s.next == Some(Branch::Impact)));
+        assert_eq!(steps[4].next, None);
+    }
+
+    #[test]
+    fn orbit_stops_where_the_guard_is_undecided() {
+        // g(0, 1) = 0 exactly, but the box [0, 0.1] × [0.9, 1] straddles ∂β2.
+        let steps = certified_orbit(iv(0.0, 0.1), iv(0.9, 1.0), 0.25, 5);
+        assert_eq!(steps.len(), 1);
+        assert_eq!(steps[0].next, Some(Branch::Undecided));
+        // A high ball flies first: β̄ = 5, β̄̇ = 0 is in β2.
+        let steps = certified_orbit(pt(5.0), pt(0.0), 0.25, 2);
+        assert_eq!(steps[0].next, Some(Branch::Flight));
+        assert_eq!(steps[1].state[0], [3.0, 3.0]);
+    }
 }

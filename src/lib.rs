@@ -13,7 +13,8 @@
 //! - [`claims`]: the claims and their per-box tests;
 //! - [`prover`]: adaptive α tiling;
 //! - [`certificate`]: the certificate format and atomic writer;
-//! - [`verify`], [`report`], [`inspect`], [`bench`], [`cli`]: the commands.
+//! - [`verify`], [`report`], [`inspect`], [`bench`], [`cli`]: the commands;
+//! - [`plot`]: the phase-plane picture of `inspect --plot`.
 
 pub mod alpha;
 pub mod bench;
@@ -25,6 +26,7 @@ pub mod error;
 pub mod inspect;
 pub mod interval;
 pub mod oscillator;
+pub mod plot;
 pub mod prover;
 pub mod puck;
 pub mod real;
