@@ -34,10 +34,11 @@ pub fn measure(repeat: usize) -> (Vec<ClaimBench>, f64) {
     };
     let opts = Options {
         limits: Limits {
-            max_depth: 40,
+            max_depth: 56,
             max_leaves: 1 << 21,
+            alpha_splittable: true,
         },
-        min_alpha_width: 1.0 / 65536.0,
+        min_alpha_width: 1.0 / 16777216.0,
         max_tiles: 4096,
     };
     let mut best: Vec<ClaimBench> = Vec::new();

@@ -161,6 +161,9 @@ pub struct CoverRecord {
     pub max_depth: u32,
     /// Pre-order tree code.
     pub tree: String,
+    /// Attraction covers: the rank of each `a` leaf, in pre-order, one base-62 digit each.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ranks: Option<String>,
 }
 
 /// One α tile of a claim.

@@ -132,7 +132,8 @@ pub fn run_claim(
 /// generation of α splits, reaching the full budget at the minimum tile width.
 fn tile_limits(opts: Options, tile: AlphaTile, generation: u32) -> Limits {
     let mut limits = opts.limits;
-    if tile.width() > opts.min_alpha_width {
+    limits.alpha_splittable = tile.width() > opts.min_alpha_width;
+    if limits.alpha_splittable {
         let grown = 1u64 << (12 + 2 * generation).min(62);
         limits.max_leaves = limits.max_leaves.min(grown);
     }

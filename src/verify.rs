@@ -7,6 +7,7 @@ use crate::certificate::{
     ModelRecord, Status, TileRecord, ViolationRecord, WitnessRecord, FORMAT_VERSION,
     MAX_COUNTEREXAMPLES,
 };
+use crate::claims::attraction::Attraction;
 use crate::claims::contraction::Contraction;
 use crate::claims::energy_loss::{impacts_to_enter_r, EnergyLoss, EnergyLossBound};
 use crate::claims::invariance::Invariance;
@@ -99,6 +100,7 @@ pub fn parse_request(args: &VerifyArgs) -> Result<Request, Error> {
             limits: Limits {
                 max_depth: args.max_depth,
                 max_leaves: args.max_boxes,
+                alpha_splittable: true,
             },
             min_alpha_width: args.min_alpha_width,
             max_tiles: args.max_tiles,
@@ -135,6 +137,7 @@ pub fn make_claim(name: ClaimName, bound: EnergyLossBound) -> Box<dyn Claim> {
         ClaimName::EnergyLoss => Box::new(EnergyLoss { bound }),
         ClaimName::Invariance => Box::new(Invariance),
         ClaimName::Contraction => Box::new(Contraction),
+        ClaimName::Attraction => Box::new(Attraction),
     }
 }
 
@@ -239,6 +242,7 @@ fn tile_record(tile: AlphaTile, proof: &TileProof) -> TileRecord {
                 leaves: c.tree.leaves,
                 max_depth: c.tree.max_depth,
                 tree: c.tree.code.clone(),
+                ranks: c.ranks.clone(),
             })
             .collect(),
         tile_failures: proof.tile_failures.iter().map(violation_record).collect(),

@@ -111,7 +111,8 @@ impl Claim for Contraction {
     }
 }
 
-fn prove_with(tile: AlphaTile, kset: KSet, limits: Limits) -> TileProof {
+/// Proves the contraction claim on a tile for a given 𝒦.
+pub fn prove_with(tile: AlphaTile, kset: KSet, limits: Limits) -> TileProof {
     let alpha = tile.interval();
     let lambda = kset.lambda(alpha);
     let mut tile_failures = Vec::new();
@@ -137,6 +138,7 @@ fn prove_with(tile: AlphaTile, kset: KSet, limits: Limits) -> TileProof {
             "lambda": lambda.sup(),
         })),
         tile_failures,
+        refuted: false,
     }
 }
 

@@ -96,6 +96,7 @@ impl Claim for EnergyLoss {
             ),
             parameters: None,
             tile_failures: Vec::new(),
+            refuted: false,
         }
     }
 }

@@ -50,6 +50,7 @@ impl Claim for Invariance {
             covers: super::prove_covers(&roots, limits, |chart| ChartTest { chart, test: &test }),
             parameters: None,
             tile_failures: Vec::new(),
+            refuted: false,
         }
     }
 }

@@ -6,13 +6,16 @@
 //! | `energy-loss` | ΔE(b̄) ≤ ΔE_sup(α) < 0 on β1 ∖ R | `proofs/energy-loss.md` |
 //! | `invariance` | f̄(R) ⊆ R | `proofs/invariance.md` |
 //! | `contraction` | 𝒦 ⊆ β1 ∩ R, f̄(𝒦) ⊆ 𝒦, ‖Df̄‖_c ≤ λ < 1 on 𝒦 | `proofs/contraction.md` |
+//! | `attraction` | every orbit from R enters 𝒦 within N returns | `proofs/attraction.md` |
 //!
 //! A claim proves one α tile at a time (`prove_tile`); the prover in `crate::prover` tiles the
 //! requested α range adaptively.
 
+pub mod attraction;
 pub mod contraction;
 pub mod energy_loss;
 pub mod invariance;
+pub mod periodic_orbit;
 
 use crate::alpha::AlphaTile;
 use crate::boxes::Box2;
@@ -32,14 +35,17 @@ pub enum ClaimName {
     Invariance,
     /// f̄(𝒦) ⊆ 𝒦 with contraction factor λ < 1.
     Contraction,
+    /// Every orbit from R enters 𝒦.
+    Attraction,
 }
 
 impl ClaimName {
     /// Every claim, in report order.
-    pub const ALL: [ClaimName; 3] = [
+    pub const ALL: [ClaimName; 4] = [
         ClaimName::EnergyLoss,
         ClaimName::Invariance,
         ClaimName::Contraction,
+        ClaimName::Attraction,
     ];
 
     /// The stable name.
@@ -48,6 +54,7 @@ impl ClaimName {
             ClaimName::EnergyLoss => "energy-loss",
             ClaimName::Invariance => "invariance",
             ClaimName::Contraction => "contraction",
+            ClaimName::Attraction => "attraction",
         }
     }
 
@@ -64,6 +71,9 @@ pub struct Limits {
     pub max_depth: u32,
     /// Maximum number of leaves of one tree.
     pub max_leaves: u64,
+    /// Whether the prover could still split the tile in α if this proof fails (claims may then
+    /// give up earlier when phase-space refinement stops paying off).
+    pub alpha_splittable: bool,
 }
 
 impl Limits {
@@ -85,6 +95,8 @@ pub struct CoverProof {
     pub root: Box2,
     /// The subdivision tree of the root.
     pub tree: Tree,
+    /// Per-leaf annotations written beside the tree (attraction: the ranks of the `a` leaves).
+    pub ranks: Option<String>,
 }
 
 /// The outcome of proving a claim on one α tile.
@@ -96,6 +108,8 @@ pub struct TileProof {
     pub parameters: Option<serde_json::Value>,
     /// Inequalities of the tile itself (not of a box) that failed.
     pub tile_failures: Vec<Violation>,
+    /// Whether the tile carries a certified refutation (e.g. a periodic orbit).
+    pub refuted: bool,
 }
 
 impl TileProof {
@@ -106,7 +120,9 @@ impl TileProof {
 
     /// Whether some leaf carries a certified counterexample.
     pub fn refuted(&self) -> bool {
-        self.covers
+        self.refuted
+            || self
+                .covers
             .iter()
             .any(|c| c.tree.failures.iter().any(|f| f.witness.is_some()))
     }
@@ -178,6 +194,7 @@ pub fn prove_covers<'a, T: BoxTest + 'a>(
                 chart,
                 root,
                 tree: subdivision::build(&test, root, limits.budget()),
+                ranks: None,
             }
         })
         .collect()

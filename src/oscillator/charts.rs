@@ -73,6 +73,49 @@ impl Chart {
         }
     }
 
+    /// An enclosure, in this chart's coordinates, of the points of the sampled box (h, v) that lie
+    /// in the chart; `None` if certainly none does.
+    pub fn from_sampled(self, h: I, v: I) -> Option<(I, I)> {
+        let one = crate::interval::ONE;
+        let inf = f64::INFINITY;
+        let full = self.full_box();
+        let v = v.intersection(full.side(1));
+        let a = match self {
+            Chart::Impact => {
+                let h = h.intersection(crate::interval::iv(0.0, inf));
+                if v.is_empty() || h.is_empty() {
+                    return None;
+                }
+                // τ = β̄/(1 − v) with 1 − v ≥ 0; at v = 1 the only chart point is β̄ = 0.
+                let gap = one - v;
+                if gap.inf() > 0.0 {
+                    h / gap
+                } else if h.inf() > 0.0 {
+                    crate::interval::iv((crate::interval::pt(h.inf()) / crate::interval::pt(gap.sup())).inf(), inf)
+                } else {
+                    full.side(0)
+                }
+            }
+            Chart::Flight => h - crate::interval::TWO * (one - v),
+            Chart::Rising | Chart::Sampled => h,
+        };
+        let a = a.intersection(full.side(0));
+        (!a.is_empty() && !v.is_empty()).then_some((a, v))
+    }
+
+    /// An enclosure of the sampled image f̄(b̄) of the chart points (a, v), by the chart's own
+    /// branch: f̄1 in the impact chart, F^T in the flight and rising charts (in the flight chart
+    /// F^T(σ + 2(1 − v), v) = (σ, v − 2) exactly). The sampled chart has no branch of its own.
+    pub fn image(self, a: I, v: I, alpha: I) -> Option<(I, I)> {
+        let two = crate::interval::TWO;
+        match self {
+            Chart::Impact => Some(model::impact_map_from_collision_time(a, v, alpha)),
+            Chart::Flight => Some((a, v - two)),
+            Chart::Rising => Some(model::flight_map(a, v)),
+            Chart::Sampled => None,
+        }
+    }
+
     /// The sampled-coordinate enclosure of a chart box, as a box.
     pub fn box_to_sampled(self, b: &Box2) -> Box2 {
         let (a, v) = b.sides();
