@@ -1,0 +1,631 @@
+//! The independent checker against real certificates written by the prover: as written they
+//! validate (also reformatted and with keys reordered), and every mutation that changes their
+//! meaning is rejected with exit code 1 (rejected) or 2 (malformed), through one helper.
+
+use proptest::prelude::*;
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+
+/// Runs the prover into a fresh directory and returns the one certificate it wrote.
+fn prove(args: &[&str]) -> (PathBuf, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_impactcert"))
+        .arg("verify")
+        .args(args)
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        matches!(out.status.code(), Some(0 | 1)),
+        "prover {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(files.len(), 1, "{files:?}");
+    (files.remove(0), dir)
+}
+
+/// The claims this checker knows.
+const CLAIMS: &str = "energy-loss,invariance,contraction";
+
+struct Base {
+    /// α ∈ [0, 0.3333], all three claims, every tile certified.
+    full: Vec<u8>,
+    /// energy-loss with the paper's bound on [0.2, 0.25]: failed tiles with witnesses.
+    paper: Vec<u8>,
+    /// The point range [0.25, 0.25].
+    point: Vec<u8>,
+}
+
+fn base() -> &'static Base {
+    static BASE: OnceLock<Base> = OnceLock::new();
+    BASE.get_or_init(|| {
+        let read = |args: &[&str]| {
+            let (p, _dir) = prove(args);
+            std::fs::read(p).unwrap()
+        };
+        Base {
+            full: read(&["--claims", CLAIMS, "--alpha-range", "0,0.3333"]),
+            paper: read(&[
+                "--claims",
+                "energy-loss",
+                "--energy-loss-bound",
+                "paper",
+                "--alpha-range",
+                "0.2,0.25",
+                "--max-boxes",
+                "2000",
+                "--max-tiles",
+                "4",
+            ]),
+            point: read(&["--claims", CLAIMS, "--alpha-range", "0.25,0.25"]),
+        }
+    })
+}
+
+fn value(bytes: &[u8]) -> Value {
+    serde_json::from_slice(bytes).unwrap()
+}
+
+/// The exit code the checker gives `bytes`, and its message.
+fn check(bytes: &[u8]) -> (i32, String) {
+    match impactcheck::check_bytes(bytes) {
+        Ok(_) => (0, String::new()),
+        Err(e) => (e.exit_code(), e.to_string()),
+    }
+}
+
+/// The helper of every negative test: `bytes` must be rejected with `code`, in one line that
+/// contains `says`.
+fn rejected(what: &str, code: i32, says: &str, bytes: &[u8]) {
+    let (got, message) = check(bytes);
+    assert_eq!(
+        got, code,
+        "{what}: expected exit code {code}, got {got}: {message}"
+    );
+    assert!(
+        message.contains(says),
+        "{what}: message does not say {says:?}: {message}"
+    );
+    assert!(!message.contains('\n'), "{what}: not one line: {message}");
+}
+
+/// `base` with `mutate` applied, serialized.
+fn mutated(base: &[u8], mutate: impl FnOnce(&mut Value)) -> Vec<u8> {
+    let mut v = value(base);
+    mutate(&mut v);
+    serde_json::to_vec_pretty(&v).unwrap()
+}
+
+/// The claim called `name`.
+fn claim<'a>(v: &'a mut Value, name: &str) -> &'a mut Value {
+    let claims = v["claims"].as_array_mut().unwrap();
+    claims.iter_mut().find(|c| c["name"] == name).unwrap()
+}
+
+/// Cover `k` of tile `t` of claim `name`.
+fn cover<'a>(v: &'a mut Value, name: &str, t: usize, k: usize) -> &'a mut Value {
+    &mut claim(v, name)["tiles"][t]["covers"][k]
+}
+
+/// The length of the subtree that starts at `i` of a pre-order tree code.
+fn subtree_len(code: &[u8], i: usize) -> usize {
+    let mut open = 1usize;
+    let mut j = i;
+    while open > 0 {
+        open = if code[j] == b'0' || code[j] == b'1' {
+            open + 1
+        } else {
+            open - 1
+        };
+        j += 1;
+    }
+    j - i
+}
+
+/// The code with the two children of its root swapped.
+fn swap_root_children(code: &str) -> String {
+    let b = code.as_bytes();
+    let lower = subtree_len(b, 1);
+    let (l, u) = (&code[1..1 + lower], &code[1 + lower..]);
+    format!("{}{u}{l}", &code[..1])
+}
+
+/// Writes `v` with every object's keys in reverse order and odd whitespace.
+fn reversed_keys(v: &Value, out: &mut String) {
+    match v {
+        Value::Object(m) => {
+            out.push_str("{\n\t");
+            for (i, (k, x)) in m.iter().rev().enumerate() {
+                if i > 0 {
+                    out.push_str(" ,\r\n  ");
+                }
+                out.push_str(&serde_json::to_string(k).unwrap());
+                out.push_str(" :\t");
+                reversed_keys(x, out);
+            }
+            out.push_str("\n}");
+        }
+        Value::Array(a) => {
+            out.push_str("[ ");
+            for (i, x) in a.iter().enumerate() {
+                if i > 0 {
+                    out.push_str(",\n");
+                }
+                reversed_keys(x, out);
+            }
+            out.push_str(" ]");
+        }
+        x => out.push_str(&serde_json::to_string(x).unwrap()),
+    }
+}
+
+#[test]
+fn certificates_validate_as_written() {
+    let b = base();
+    for (what, bytes) in [("full", &b.full), ("paper", &b.paper), ("point", &b.point)] {
+        let s = impactcheck::check_bytes(bytes).unwrap_or_else(|e| panic!("{what}: {e}"));
+        assert!(s.stats.proved > 0 || what == "paper", "{what}");
+    }
+    let s = impactcheck::check_bytes(&b.paper).unwrap();
+    assert!(
+        s.stats.witnesses > 0,
+        "the paper certificate lists witnesses"
+    );
+    assert!(!s.claims[0].certified);
+}
+
+#[test]
+fn key_order_and_whitespace_carry_no_meaning() {
+    for bytes in [&base().full, &base().paper] {
+        let v = value(bytes);
+        let mut text = String::new();
+        reversed_keys(&v, &mut text);
+        assert_ne!(text.as_bytes(), bytes.as_slice());
+        assert_eq!(check(text.as_bytes()).0, 0, "{}", check(text.as_bytes()).1);
+        assert_eq!(check(&serde_json::to_vec(&v).unwrap()).0, 0, "compact");
+    }
+}
+
+#[test]
+fn root_endpoints_are_fixed() {
+    let full = &base().full;
+    let m = mutated(full, |v| {
+        cover(v, "energy-loss", 0, 0)["root"][0][1] = json!(1.5)
+    });
+    rejected("impact root", 1, "not the full chart", &m);
+    let m = mutated(full, |v| {
+        cover(v, "invariance", 1, 1)["root"][1][0] = json!(-1e300)
+    });
+    rejected("flight root", 1, "not the full chart", &m);
+    let m = mutated(full, |v| {
+        let root = &mut cover(v, "contraction", 0, 0)["root"];
+        root[0][1] = json!(root[0][1].as_f64().unwrap() - 0.01);
+    });
+    rejected("contraction root", 1, "𝒦(α) ⊆ root", &m);
+}
+
+#[test]
+fn alpha_tiles_must_chain() {
+    let full = &base().full;
+    let m = mutated(full, |v| {
+        claim(v, "energy-loss")["tiles"][0]["alpha"][1] = json!(0.08)
+    });
+    rejected(
+        "tile end",
+        1,
+        "does not start where the previous tile ends",
+        &m,
+    );
+    let m = mutated(full, |v| {
+        claim(v, "invariance")["tiles"][0]["alpha"][0] = json!(0.01)
+    });
+    rejected("first tile start", 1, "not alpha_range", &m);
+    let m = mutated(full, |v| {
+        let tiles = claim(v, "energy-loss")["tiles"].as_array_mut().unwrap();
+        tiles.remove(1);
+    });
+    rejected("tile dropped", 1, "does not start", &m);
+    let m = mutated(full, |v| {
+        claim(v, "energy-loss")["tiles"]
+            .as_array_mut()
+            .unwrap()
+            .swap(0, 1)
+    });
+    rejected("tiles reordered", 1, "not alpha_range", &m);
+}
+
+#[test]
+fn alpha_range_widened_or_narrowed() {
+    let full = &base().full;
+    rejected(
+        "widened",
+        1,
+        "not alpha_range",
+        &mutated(full, |v| v["alpha_range"][1] = json!(0.4)),
+    );
+    rejected(
+        "narrowed",
+        1,
+        "not alpha_range",
+        &mutated(full, |v| v["alpha_range"][0] = json!(0.1)),
+    );
+    rejected(
+        "beyond 1",
+        1,
+        "alpha_range",
+        &mutated(full, |v| v["alpha_range"] = json!([0.0, 1.0])),
+    );
+}
+
+#[test]
+fn dropped_and_duplicated_leaves() {
+    let full = &base().full;
+    let m = mutated(full, |v| {
+        let t = &mut cover(v, "energy-loss", 0, 0)["tree"];
+        let mut s = t.as_str().unwrap().to_string();
+        s.pop();
+        *t = json!(s);
+    });
+    rejected("leaf dropped", 1, "tree code ends", &m);
+    let m = mutated(full, |v| {
+        let t = &mut cover(v, "invariance", 0, 0)["tree"];
+        assert_eq!(t, "111obbb");
+        *t = json!("111oobbb");
+    });
+    rejected("leaf duplicated", 1, "cover 0 (impact)", &m);
+    let m = mutated(full, |v| {
+        cover(v, "energy-loss", 2, 0)["leaves"] = json!(16)
+    });
+    rejected("leaf count", 1, "leaves and depth", &m);
+    let m = mutated(full, |v| {
+        cover(v, "energy-loss", 2, 0)["max_depth"] = json!(7)
+    });
+    rejected("depth", 1, "leaves and depth", &m);
+}
+
+#[test]
+fn swapped_subtrees() {
+    let full = &base().full;
+    for (name, t) in [("invariance", 0), ("energy-loss", 0)] {
+        let m = mutated(full, |v| {
+            let tree = &mut cover(v, name, t, 0)["tree"];
+            let swapped = swap_root_children(tree.as_str().unwrap());
+            assert_ne!(tree.as_str().unwrap(), swapped);
+            *tree = json!(swapped);
+        });
+        rejected(&format!("{name} subtrees swapped"), 1, "fails", &m);
+    }
+}
+
+#[test]
+fn leaves_with_false_letters() {
+    let full = &base().full;
+    let relabel = |name: &'static str, t: usize, k: usize, from: char, to: char| {
+        mutated(full, move |v| {
+            let tree = &mut cover(v, name, t, k)["tree"];
+            let s = tree.as_str().unwrap();
+            assert!(s.contains(from), "{s}");
+            *tree = json!(s.replacen(from, &to.to_string(), 1));
+        })
+    };
+    rejected(
+        "b as o",
+        1,
+        "E(b̄) ≤ E_c(α) fails",
+        &relabel("energy-loss", 0, 0, 'b', 'o'),
+    );
+    rejected(
+        "m as b",
+        1,
+        "ΔE(b̄) ≤ B(α) fails",
+        &relabel("energy-loss", 0, 0, 'm', 'b'),
+    );
+    rejected(
+        "o as b",
+        1,
+        "E(f̄(b̄)) ≤ E_c(α) fails",
+        &relabel("invariance", 0, 0, 'o', 'b'),
+    );
+    rejected(
+        "letter of another claim",
+        1,
+        "letter not valid",
+        &relabel("invariance", 0, 1, 'f', 'c'),
+    );
+    rejected(
+        "unproved leaf",
+        1,
+        "unproved leaf in a certified tile",
+        &relabel("contraction", 0, 0, 'c', 'x'),
+    );
+    rejected(
+        "bad character",
+        1,
+        "neither a split",
+        &relabel("contraction", 0, 0, 'c', 'C'),
+    );
+}
+
+#[test]
+fn stronger_bounds() {
+    let full = &base().full;
+    let m = mutated(full, |v| {
+        claim(v, "energy-loss")["settings"] = json!({"bound": {"kind": "value", "value": -0.6}})
+    });
+    rejected("value below the supremum", 1, "B(α) fails", &m);
+    let m = mutated(full, |v| {
+        claim(v, "energy-loss")["settings"] = json!({"bound": {"kind": "paper"}})
+    });
+    rejected("paper bound", 1, "fails", &m);
+    let m = mutated(full, |v| {
+        claim(v, "contraction")["tiles"][0]["parameters"]["lambda"] = json!(0.2)
+    });
+    rejected("smaller λ", 1, "α(1 + 2/c) ≤ λ", &m);
+    let m = mutated(full, |v| {
+        claim(v, "contraction")["tiles"][2]["parameters"]["radius"] = json!(0.5)
+    });
+    rejected("larger ρ", 1, "fails", &m);
+}
+
+#[test]
+fn renamed_claims() {
+    let full = &base().full;
+    for (from, to) in [
+        ("energy-loss", "invariance"),
+        ("energy-loss", "contraction"),
+        ("invariance", "energy-loss"),
+    ] {
+        let m = mutated(full, |v| claim(v, from)["name"] = json!(to));
+        rejected(&format!("{from} as {to}"), 1, "settings", &m);
+    }
+    let m = mutated(full, |v| {
+        claim(v, "invariance")["name"] = json!("energy-gain")
+    });
+    rejected("unknown claim", 1, "unknown claim", &m);
+    let m = mutated(full, |v| {
+        claim(v, "contraction")["settings"] = json!({"norm": "max(|d beta|, |d beta_dot|)"})
+    });
+    rejected("other norm", 1, "norm", &m);
+}
+
+#[test]
+fn statuses_must_agree_with_tiles() {
+    let b = base();
+    let m = mutated(&b.full, |v| {
+        claim(v, "invariance")["tiles"][1]["status"] = json!("failed")
+    });
+    rejected("certified tile marked failed", 1, "status", &m);
+    let m = mutated(&b.full, |v| {
+        claim(v, "invariance")["alpha_certified"] = json!([[0.0, 0.3]])
+    });
+    rejected("alpha_certified", 1, "alpha_certified", &m);
+    let m = mutated(&b.paper, |v| {
+        let c = claim(v, "energy-loss");
+        let tiles = c["tiles"].as_array_mut().unwrap();
+        let t = tiles.iter_mut().find(|t| t["status"] == "failed").unwrap();
+        t["status"] = json!("certified");
+    });
+    rejected("failed tile marked certified", 1, "certified tile", &m);
+    let m = mutated(&b.paper, |v| {
+        claim(v, "energy-loss")["tiles"][0]["failed_leaves"] = json!(0)
+    });
+    rejected("failed_leaves", 1, "failed_leaves", &m);
+}
+
+#[test]
+fn witnesses_must_violate() {
+    let paper = &base().paper;
+    let edit = |f: fn(&mut Value)| {
+        mutated(paper, move |v| {
+            let tiles = claim(v, "energy-loss")["tiles"].as_array_mut().unwrap();
+            let ce = tiles
+                .iter_mut()
+                .flat_map(|t| t["counterexamples"].as_array_mut().unwrap().iter_mut());
+            let w = ce
+                .map(|c| &mut c["witness"])
+                .find(|w| !w.is_null())
+                .unwrap();
+            f(w);
+        })
+    };
+    rejected(
+        "witness outside its box",
+        1,
+        "not in the box",
+        &edit(|w| w["point"][1] = json!(0.99)),
+    );
+    rejected(
+        "witness α outside the tile",
+        1,
+        "not in the box and tile",
+        &edit(|w| w["alpha"] = json!(0.9)),
+    );
+}
+
+#[test]
+fn nan_and_infinity_where_not_allowed() {
+    let full = &base().full;
+    // The common schema makes these malformed (2); claim parameters are read by the claim's
+    // module, which rejects (1).
+    type Case = (&'static str, i32, &'static str, fn(&mut Value));
+    let cases: [Case; 7] = [
+        ("null tile α", 2, "malformed", |v| {
+            claim(v, "energy-loss")["tiles"][0]["alpha"][1] = Value::Null
+        }),
+        ("null root side", 2, "malformed", |v| {
+            cover(v, "energy-loss", 0, 0)["root"][1][0] = Value::Null
+        }),
+        ("null radius", 1, "expected f64", |v| {
+            claim(v, "contraction")["tiles"][0]["parameters"]["radius"] = Value::Null
+        }),
+        ("inf tile α", 2, "malformed", |v| {
+            claim(v, "invariance")["tiles"][0]["alpha"][0] = json!("-inf")
+        }),
+        ("inf alpha_range", 2, "malformed", |v| {
+            v["alpha_range"][1] = json!("inf")
+        }),
+        ("inf weight", 1, "expected f64", |v| {
+            claim(v, "contraction")["tiles"][0]["parameters"]["weight"] = json!("inf")
+        }),
+        ("nan string", 2, "malformed", |v| {
+            cover(v, "energy-loss", 0, 0)["root"][0][0] = json!("nan")
+        }),
+    ];
+    for (what, code, says, f) in cases {
+        rejected(what, code, says, &mutated(full, f));
+    }
+    let m = mutated(full, |v| {
+        cover(v, "energy-loss", 0, 0)["root"][0][1] = json!("inf")
+    });
+    rejected(
+        "inf where the chart is bounded",
+        1,
+        "not the full chart",
+        &m,
+    );
+}
+
+#[test]
+fn unknown_keys_and_versions() {
+    let full = &base().full;
+    rejected(
+        "top-level key",
+        2,
+        "unknown field",
+        &mutated(full, |v| v["proof"] = json!("trust me")),
+    );
+    rejected(
+        "tile key",
+        2,
+        "unknown field",
+        &mutated(full, |v| {
+            claim(v, "invariance")["tiles"][0]["extra"] = json!(1)
+        }),
+    );
+    rejected(
+        "cover key",
+        2,
+        "unknown field",
+        &mutated(full, |v| cover(v, "contraction", 0, 0)["ranks"] = json!("")),
+    );
+    rejected(
+        "version 2",
+        2,
+        "format_version",
+        &mutated(full, |v| v["format_version"] = json!(2)),
+    );
+    rejected(
+        "no claims",
+        1,
+        "no claims",
+        &mutated(full, |v| v["claims"] = json!([])),
+    );
+    rejected(
+        "other model",
+        1,
+        "model",
+        &mutated(full, |v| v["model"]["period"] = json!(1.0)),
+    );
+}
+
+#[test]
+fn truncated_empty_and_huge_files() {
+    let full = &base().full;
+    rejected("half", 2, "malformed", &full[..full.len() / 2]);
+    rejected(
+        "all but the last brace",
+        2,
+        "malformed",
+        &full[..full.len() - 2],
+    );
+    rejected("empty", 2, "empty", b"");
+    rejected("whitespace", 2, "empty", b" \n\t ");
+    rejected("not json", 2, "malformed", b"\x00\xff certificate");
+    let dir = tempfile::tempdir().unwrap();
+    let huge = dir.path().join("huge.json");
+    let f = std::fs::File::create(&huge).unwrap();
+    f.set_len(100 << 20).unwrap();
+    let e = impactcheck::check_file(&huge).unwrap_err();
+    assert_eq!(
+        (e.exit_code(), e.message.contains("MiB limit")),
+        (2, true),
+        "{e}"
+    );
+    let mut padded = full.clone();
+    padded.resize(100 << 20, b' ');
+    rejected("100 MB in memory", 2, "limit", &padded);
+}
+
+#[test]
+fn the_command_line_reports_one_line_and_exit_codes() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("good.json");
+    let bad = dir.path().join("bad.json");
+    std::fs::write(&good, &base().full).unwrap();
+    std::fs::write(
+        &bad,
+        mutated(&base().full, |v| {
+            cover(v, "invariance", 0, 0)["tree"] = json!("111bbbb")
+        }),
+    )
+    .unwrap();
+    let run = |files: &[&Path]| {
+        let (mut out, mut err) = (Vec::new(), Vec::new());
+        let code = impactcheck::run(
+            files.iter().map(|p| p.as_os_str().to_owned()),
+            &mut out,
+            &mut err,
+        );
+        (
+            code,
+            String::from_utf8(out).unwrap(),
+            String::from_utf8(err).unwrap(),
+        )
+    };
+    let (code, out, _) = run(&[&good, &good]);
+    assert_eq!(code, 0);
+    assert_eq!(out.lines().count(), 2);
+    assert!(
+        out.contains("valid")
+            && out.contains("MPFR precision 128 bits")
+            && out.contains("boxes checked"),
+        "{out}"
+    );
+    let (code, out, err) = run(&[&good, &bad, &good]);
+    assert_eq!(
+        (code, out.lines().count(), err.lines().count()),
+        (1, 1, 1),
+        "{err}"
+    );
+    assert!(
+        err.contains("claim \"invariance\"")
+            && err.contains("tile α ∈ [0.0, 0.083325]")
+            && err.contains("path LLL"),
+        "{err}"
+    );
+    let (code, _, _) = run(&[&dir.path().join("missing.json")]);
+    assert_eq!(code, 2);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 4, .. ProptestConfig::default() })]
+
+    /// The prover's certificates of random α tiles (small budgets, so some tiles may fail and
+    /// the certificate then claims less) always validate.
+    #[test]
+    fn prover_certificates_of_random_tiles_validate(lo in 0.0f64..0.89, width in 0.0f64..0.01) {
+        let range = format!("{},{}", lo, (lo + width).min(0.9));
+        let budget = ["--max-boxes", "20000", "--max-tiles", "16", "--max-depth", "40", "--min-alpha-width", "0.0001"];
+        let (path, _dir) = prove(&[&["--claims", CLAIMS, "--alpha-range", &range], &budget[..]].concat());
+        let bytes = std::fs::read(path).unwrap();
+        let (code, message) = check(&bytes);
+        prop_assert_eq!(code, 0, "{}: {}", range, message);
+    }
+}
