@@ -14,9 +14,9 @@
 
 use super::imatrix::{self, cholesky_pd, IMat};
 use super::dual::Dual;
-use super::jacobian::{linearize, scaled_abscissa, scaled_jacobians};
+use super::jacobian::{scaled_abscissa, scaled_jacobians};
 use crate::real::Real;
-use super::task::{zdot_star, ParamBox, UStar};
+use super::task::{zdot_star, ParamBox};
 use super::tree::{self, BoxN, Decision, Test, TreeN};
 use crate::interval::{pt, I, ZERO};
 use crate::subdivision::Violation;
@@ -267,7 +267,8 @@ pub fn conditioning(c: &IMat<4, 8>) -> Option<Conditioning> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::puck::task::Task;
+    use crate::puck::jacobian::linearize;
+    use crate::puck::task::{Task, UStar};
 
     fn point() -> ParamBox {
         ParamBox::point(Task {

@@ -107,8 +107,9 @@ pub fn poly_eval(c: &[I], t: I) -> I {
 }
 
 /// Whether every symmetric matrix with entries in the lower triangle of `m` is positive
-/// definite (module doc). `Err(j)` names the first pivot that could not be proved positive.
-pub fn cholesky_pd<const N: usize>(m: &IMat<N, N>) -> Result<IMat<N, N>, usize> {
+/// definite (module doc). `Err((j, d))` names the first pivot j that could not be proved
+/// positive and its radicand enclosure d.
+pub fn cholesky_pd<const N: usize>(m: &IMat<N, N>) -> Result<IMat<N, N>, (usize, I)> {
     let mut l = [[ZERO; N]; N];
     for j in 0..N {
         let mut d = m[j][j];
@@ -116,7 +117,7 @@ pub fn cholesky_pd<const N: usize>(m: &IMat<N, N>) -> Result<IMat<N, N>, usize> 
             d = d - l[j][k].sqr();
         }
         if d.is_empty() || d.inf() <= 0.0 {
-            return Err(j);
+            return Err((j, d));
         }
         let ljj = d.sqrt();
         l[j][j] = ljj;
@@ -153,7 +154,7 @@ mod tests {
         let pd = from_f64(&[[4.0, 1.0], [1.0, 3.0]]);
         assert!(cholesky_pd(&pd).is_ok());
         let indefinite = from_f64(&[[1.0, 2.0], [2.0, 1.0]]);
-        assert_eq!(cholesky_pd(&indefinite).unwrap_err(), 1);
+        assert_eq!(cholesky_pd(&indefinite).unwrap_err().0, 1);
         let semidefinite = from_f64(&[[1.0, 1.0], [1.0, 1.0]]);
         assert!(cholesky_pd(&semidefinite).is_err());
     }

@@ -17,10 +17,17 @@
 //! - [`sweep`]: the map of the task plane and its plot;
 //! - [`cli`]: the `puck` command.
 
+pub mod analysis;
+pub mod certificate;
+pub mod containment;
 pub mod controllability;
 pub mod dual;
 pub mod imatrix;
 pub mod jacobian;
+pub mod lyapunov;
 pub mod model;
+pub mod poles;
+pub mod radius;
+pub mod simulate;
 pub mod task;
 pub mod tree;
