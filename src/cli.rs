@@ -45,6 +45,12 @@ pub enum Command {
     Inspect(InspectArgs),
     /// Measure boxes per second for each claim and the wall time of the reference run.
     Bench(BenchArgs),
+    /// Certify the puck juggler (Bühler, Koditschek & Kindlmann 1988) at a task point: fixed
+    /// point (Prop. 3.1), Jacobians by AD, controllability (Prop. 3.2, also over parameter
+    /// boxes), closed-loop spectrum of the affine law (5), and the certified containment and
+    /// attraction radius of a Lyapunov set, with a simulated outer estimate; or map the task
+    /// plane (--sweep). See proofs/puck.md.
+    Puck(crate::puck::cli::PuckArgs),
 }
 
 /// Output format of a command's summary on stdout.

@@ -10,6 +10,7 @@ fn main() {
         Command::Verify(args) => impactcert::verify::run(args),
         Command::Inspect(args) => impactcert::inspect::run(args),
         Command::Bench(args) => impactcert::bench::run(args),
+        Command::Puck(args) => impactcert::puck::cli::run(args),
     };
     match result {
         Ok(code) => std::process::exit(code),

@@ -160,7 +160,7 @@ pub fn q_matrix(h: f64) -> Matrix4<f64> {
 }
 
 /// Runs the analysis.
-pub fn analyse(t: Task, s: &Settings) -> Analysis {
+pub fn analyse(t: Task, s: &Settings, progress: &crate::prover::Progress) -> Analysis {
     let pbox = ParamBox::point(t);
     let [alpha, x, h] = pbox.sides();
     let lin = jacobian::linearize(&pbox, s.u_star);
@@ -241,7 +241,7 @@ pub fn analyse(t: Task, s: &Settings) -> Analysis {
             max_depth: s.max_depth,
         };
         let r0 = 0.01 * zdot.abs() * l[3][3];
-        let search = radius::search(&setup, r0, s.bisection_steps, s.max_leaves);
+        let search = radius::search(&setup, r0, s.bisection_steps, s.max_leaves, &|| progress.advance(0.0));
         Some(Containment {
             p,
             l,

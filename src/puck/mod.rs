@@ -11,13 +11,16 @@
 //! - [`controllability`]: Proposition 3.2 by a 4 × 4 minor, and κ(C);
 //! - [`poles`]: pole placement for the affine law (5);
 //! - [`lyapunov`]: the discrete Lyapunov equation and the spectral-radius certificate;
-//! - [`containment`]: the certified radius r of S_r (invariance, contraction, physical bounds);
+//! - [`containment`]: the claim on S_r (invariance, contraction, physical bounds);
+//! - [`radius`]: the search for the largest certified r;
+//! - [`analysis`]: the five claims of one task point;
 //! - [`simulate`]: floating-point closed-loop orbits, the outer estimate, continuous flight;
 //! - [`certificate`]: the puck certificate (`proofs/puck-certificate-format.md`);
 //! - [`sweep`]: the map of the task plane and its plot;
 //! - [`cli`]: the `puck` command.
 
 pub mod analysis;
+pub mod cli;
 pub mod certificate;
 pub mod containment;
 pub mod controllability;
@@ -29,5 +32,6 @@ pub mod model;
 pub mod poles;
 pub mod radius;
 pub mod simulate;
+pub mod sweep;
 pub mod task;
 pub mod tree;

@@ -191,7 +191,13 @@ pub fn attempt(base: &Setup, r: f64, max_leaves: u64) -> Result<RadiusProof, (Ra
 
 /// Searches the largest certified r starting from `r0`: doubling or halving to a bracket, then
 /// `steps` bisections of log r.
-pub fn search(base: &Setup, r0: f64, steps: u32, max_leaves: u64) -> Search {
+pub fn search(
+    base: &Setup,
+    r0: f64,
+    steps: u32,
+    max_leaves: u64,
+    on_attempt: &(dyn Fn() + Sync),
+) -> Search {
     let mut tried = Vec::new();
     let mut ok: Option<RadiusProof> = None;
     let mut bad: Option<(f64, RadiusFailure)> = None;
@@ -199,6 +205,7 @@ pub fn search(base: &Setup, r0: f64, steps: u32, max_leaves: u64) -> Search {
                       ok: &mut Option<RadiusProof>,
                       bad: &mut Option<(f64, RadiusFailure)>| {
         tried.push((r, res.is_ok()));
+        on_attempt();
         match res {
             Ok(p) => {
                 if ok.as_ref().is_none_or(|o| o.r < r) {

@@ -1,0 +1,293 @@
+//! `impactcert puck --sweep`: a map of the task plane. By the scaling lemma the certified
+//! ż half-width (as a percentage of |ż*|) depends only on x*/h, α, the spectrum and the plane
+//! in units of h, so a grid of (x*/h, α) covers every task. For each grid point the containment
+//! radius is certified for the `--poles` spectrum and for the best spectrum of a small search
+//! (`CANDIDATES`), with the default plane [0, 2x*] × [−h/2, 3h/2] and reduced budgets; the
+//! table goes to `puck_sweep.csv` and the plot to `puck_sweep.svg` and `puck_sweep.png`.
+
+use super::analysis::{self, Settings};
+use super::cli::{default_plane, Request};
+use super::task::Task;
+use crate::cli::Format;
+use crate::error::Error;
+use crate::prover::Progress;
+use plotters::prelude::*;
+use serde_json::json;
+use std::fmt::Write;
+use std::path::Path;
+
+/// The spectra of the small search (besides `--poles`).
+pub const CANDIDATES: [[f64; 4]; 4] = [
+    [0.05, 0.1, 0.15, 0.2],
+    [0.2, 0.3, 0.4, 0.5],
+    [0.5, 0.6, 0.7, 0.8],
+    [-0.3, -0.1, 0.1, 0.3],
+];
+
+/// Leaf budget of one radius attempt in the sweep.
+pub const SWEEP_MAX_LEAVES: u64 = 1 << 13;
+/// Bisection steps in the sweep.
+pub const SWEEP_BISECTION_STEPS: u32 = 5;
+
+/// One grid point.
+#[derive(Clone, Debug)]
+pub struct Cell {
+    /// x*/h.
+    pub ratio: f64,
+    /// α.
+    pub alpha: f64,
+    /// Certified ż half-width (%) for the `--poles` spectrum (0 if none).
+    pub default_percent: f64,
+    /// The best certified ż half-width (%) over `--poles` and `CANDIDATES`, and its spectrum.
+    pub best_percent: f64,
+    /// The spectrum that achieved `best_percent`.
+    pub best_poles: [f64; 4],
+}
+
+fn certified_percent(t: Task, s: &Settings) -> f64 {
+    let a = analysis::analyse(t, s, &Progress::hidden());
+    let zd = (2.0 * t.h).sqrt();
+    a.containment
+        .as_ref()
+        .and_then(|c| c.search.certified.as_ref().map(|p| c.zdot_halfwidth_percent(p.r, zd)))
+        .unwrap_or(0.0)
+}
+
+/// Computes the grid (rows: α, columns: x*/h, in the given order).
+pub fn grid(req: &Request, ratios: &[f64], alphas: &[f64], progress: &Progress) -> Vec<Cell> {
+    let h = req.task.h;
+    let mut cells = Vec::new();
+    for &alpha in alphas {
+        for &ratio in ratios {
+            let t = Task { alpha, x: ratio * h, h };
+            let mut s = req.settings.clone();
+            s.plane = default_plane(t.x, t.h);
+            s.outer = false;
+            s.param_box = None;
+            s.max_leaves = s.max_leaves.min(SWEEP_MAX_LEAVES);
+            s.bisection_steps = s.bisection_steps.min(SWEEP_BISECTION_STEPS);
+            let default_percent = certified_percent(t, &s);
+            let (mut best_percent, mut best_poles) = (default_percent, s.poles);
+            for poles in CANDIDATES.iter().filter(|p| **p != req.settings.poles) {
+                let mut sc = s.clone();
+                sc.poles = *poles;
+                let v = certified_percent(t, &sc);
+                if v > best_percent {
+                    best_percent = v;
+                    best_poles = *poles;
+                }
+            }
+            progress.advance(0.0);
+            cells.push(Cell {
+                ratio,
+                alpha,
+                default_percent,
+                best_percent,
+                best_poles,
+            });
+        }
+    }
+    cells
+}
+
+/// The CSV table.
+pub fn csv(cells: &[Cell]) -> String {
+    let mut s = String::from("x_over_h,alpha,default_zdot_halfwidth_percent,best_zdot_halfwidth_percent,best_poles\n");
+    for c in cells {
+        let _ = writeln!(
+            s,
+            "{},{},{:.6},{:.6},{}",
+            c.ratio,
+            c.alpha,
+            c.default_percent,
+            c.best_percent,
+            c.best_poles.map(|p| p.to_string()).join(" ")
+        );
+    }
+    s
+}
+
+const SIZE: (u32, u32) = (1100, 700);
+const FONT_PATH: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    cells: &[Cell],
+    ratios: &[f64],
+    alphas: &[f64],
+    poles: &[f64; 4],
+    text: bool,
+) -> Result<(), String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let ymax = cells
+        .iter()
+        .map(|c| c.best_percent.max(c.default_percent))
+        .fold(3.5f64, f64::max)
+        * 1.1;
+    let (x0, x1) = (
+        ratios.iter().cloned().fold(f64::INFINITY, f64::min) * 0.8,
+        ratios.iter().cloned().fold(0.0, f64::max) * 1.25,
+    );
+    let mut builder = ChartBuilder::on(root);
+    builder.margin(20);
+    if text {
+        builder
+            .caption(
+                format!(
+                    "Certified attraction half-width along zdot (% of |zdot*|), solid: poles {:?}, dashed: best of a small search",
+                    poles
+                ),
+                ("sans-serif", 20),
+            )
+            .x_label_area_size(50)
+            .y_label_area_size(70);
+    }
+    let mut chart = builder
+        .build_cartesian_2d((x0..x1).log_scale(), 0.0..ymax)
+        .map_err(e)?;
+    if text {
+        chart
+            .configure_mesh()
+            .x_desc("x*/h (log scale)")
+            .y_desc("certified zdot half-width, % of |zdot*|")
+            .label_style(("sans-serif", 16))
+            .draw()
+            .map_err(e)?;
+    } else {
+        chart.configure_mesh().disable_mesh().draw().map_err(e)?;
+    }
+    let colours = [RED, BLUE, GREEN, MAGENTA, CYAN, BLACK];
+    for (k, &alpha) in alphas.iter().enumerate() {
+        let col = colours[k % colours.len()];
+        let row: Vec<&Cell> = cells.iter().filter(|c| c.alpha == alpha).collect();
+        let series = chart
+            .draw_series(std::iter::once(PathElement::new(
+                row.iter().map(|c| (c.ratio, c.default_percent)).collect::<Vec<_>>(),
+                col.stroke_width(2),
+            )))
+            .map_err(e)?;
+        if text {
+            series
+                .label(format!("alpha = {alpha}"))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
+        }
+        chart
+            .draw_series(row.iter().map(|c| Circle::new((c.ratio, c.default_percent), 4, col.filled())))
+            .map_err(e)?;
+        for w in row.windows(2) {
+            chart
+                .draw_series(std::iter::once(plotters::element::DashedPathElement::new(
+                    vec![(w[0].ratio, w[0].best_percent), (w[1].ratio, w[1].best_percent)],
+                    6,
+                    4,
+                    col.stroke_width(1),
+                )))
+                .map_err(e)?;
+        }
+    }
+    for (level, label) in [(2.0, "paper: containment <= 2 %"), (3.0, "paper: attraction diameter <= 6 % (half-width 3 %)")] {
+        let s = chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(x0, level), (x1, level)],
+                BLACK.mix(0.4).stroke_width(1),
+            )))
+            .map_err(e)?;
+        if text {
+            s.label(label)
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.4)));
+        }
+    }
+    if text {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 15))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(e)?;
+    }
+    Ok(())
+}
+
+/// SVG bytes of the plot.
+pub fn svg(cells: &[Cell], ratios: &[f64], alphas: &[f64], poles: &[f64; 4]) -> Result<Vec<u8>, String> {
+    let mut s = String::new();
+    {
+        let root = SVGBackend::with_string(&mut s, SIZE).into_drawing_area();
+        draw(&root, cells, ratios, alphas, poles, true)?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(s.into_bytes())
+}
+
+/// PNG bytes of the plot; its text uses DejaVu Sans loaded at run time (no text if missing).
+pub fn png(cells: &[Cell], ratios: &[f64], alphas: &[f64], poles: &[f64; 4]) -> Result<Vec<u8>, String> {
+    static FONT: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    let text = *FONT.get_or_init(|| {
+        std::fs::read(FONT_PATH).ok().is_some_and(|bytes| {
+            let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+            plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok()
+        })
+    });
+    let (w, h) = SIZE;
+    let mut rgb = vec![0u8; w as usize * h as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area();
+        draw(&root, cells, ratios, alphas, poles, text)?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    let mut out = Vec::new();
+    {
+        let mut enc = ::png::Encoder::new(&mut out, w, h);
+        enc.set_color(::png::ColorType::Rgb);
+        enc.set_depth(::png::BitDepth::Eight);
+        let mut wr = enc.write_header().map_err(|e| e.to_string())?;
+        wr.write_image_data(&rgb).map_err(|e| e.to_string())?;
+    }
+    Ok(out)
+}
+
+fn write(path: &Path, bytes: &[u8]) -> Result<(), Error> {
+    std::fs::create_dir_all(path.parent().unwrap_or(Path::new("."))).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    crate::certificate::write_atomically(path, bytes)
+}
+
+/// Runs the sweep; exit code 0 (the sweep reports, it certifies nothing as a whole).
+pub fn run(req: &Request, ratios: &[f64], alphas: &[f64], out: &Path, format: Format) -> Result<i32, Error> {
+    let progress = Progress::new(0.0, ratios.len() * alphas.len(), "impactcert puck --sweep");
+    let cells = grid(req, ratios, alphas, &progress);
+    progress.finish();
+    let poles = req.settings.poles;
+    let table = csv(&cells);
+    let svg = svg(&cells, ratios, alphas, &poles).map_err(|m| Error::input(format!("plot: {m}")))?;
+    let png = png(&cells, ratios, alphas, &poles).map_err(|m| Error::input(format!("plot: {m}")))?;
+    let paths = [out.join("puck_sweep.csv"), out.join("puck_sweep.svg"), out.join("puck_sweep.png")];
+    write(&paths[0], table.as_bytes())?;
+    write(&paths[1], &svg)?;
+    write(&paths[2], &png)?;
+    match format {
+        Format::Text => {
+            print!("{table}");
+            for p in &paths {
+                println!("wrote {}", p.display());
+            }
+        }
+        Format::Json => {
+            let doc = json!({
+                "cells": cells.iter().map(|c| json!({
+                    "x_over_h": c.ratio, "alpha": c.alpha,
+                    "default_zdot_halfwidth_percent": c.default_percent,
+                    "best_zdot_halfwidth_percent": c.best_percent, "best_poles": c.best_poles,
+                })).collect::<Vec<_>>(),
+                "files": paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+            });
+            println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
+        }
+    }
+    Ok(0)
+}
