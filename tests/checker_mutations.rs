@@ -614,6 +614,56 @@ fn the_command_line_reports_one_line_and_exit_codes() {
     assert_eq!(code, 2);
 }
 
+/// Leaves and depth of a tree code (the checker's own decoder is what is under test).
+fn shape(code: &str) -> (u64, u64) {
+    let (mut stack, mut leaves, mut depth) = (vec![0u64], 0, 0);
+    for c in code.bytes() {
+        let d = stack.pop().unwrap();
+        if c == b'0' || c == b'1' {
+            stack.extend([d + 1, d + 1]);
+        } else {
+            leaves += 1;
+            depth = depth.max(d);
+        }
+    }
+    (leaves, depth)
+}
+
+/// Two sibling leaves with one letter merged into their parent: the rule may fail on the
+/// parent's enclosure (dependency) but hold on its halves, which the checker then tries.
+#[test]
+fn merged_leaves_are_proved_by_local_subdivision() {
+    let full = &base().full;
+    let v = value(full);
+    let mut refined = 0;
+    for (c, claim) in v["claims"].as_array().unwrap().iter().enumerate() {
+        for (t, tile) in claim["tiles"].as_array().unwrap().iter().enumerate() {
+            let code = tile["covers"][0]["tree"].as_str().unwrap().to_string();
+            for i in 0..code.len().saturating_sub(2) {
+                let w = &code.as_bytes()[i..i + 3];
+                if !(w[0] == b'0' || w[0] == b'1') || w[1] != w[2] || !w[1].is_ascii_lowercase() {
+                    continue;
+                }
+                let merged = format!("{}{}{}", &code[..i], w[1] as char, &code[i + 3..]);
+                let m = mutated(full, |v| {
+                    let cover = &mut v["claims"][c]["tiles"][t]["covers"][0];
+                    let (leaves, depth) = shape(&merged);
+                    cover["tree"] = json!(merged);
+                    cover["leaves"] = json!(leaves);
+                    cover["max_depth"] = json!(depth);
+                });
+                if let Ok(s) = impactcheck::check_bytes(&m) {
+                    refined += s.stats.refined;
+                    if s.stats.refined > 0 {
+                        assert!(s.line("m").contains("after local subdivision"));
+                    }
+                }
+            }
+        }
+    }
+    assert!(refined > 0, "no merged leaf needed local subdivision");
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 4, .. ProptestConfig::default() })]
 
@@ -627,5 +677,19 @@ proptest! {
         let bytes = std::fs::read(path).unwrap();
         let (code, message) = check(&bytes);
         prop_assert_eq!(code, 0, "{}: {}", range, message);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, .. ProptestConfig::default() })]
+
+    /// No byte of a real certificate, changed to anything, makes the checker panic.
+    #[test]
+    fn no_byte_mutation_panics(i in 0usize..1 << 20, byte in any::<u8>()) {
+        let mut bytes = base().full.clone();
+        let n = bytes.len();
+        bytes[i % n] = byte;
+        let (code, _) = check(&bytes);
+        prop_assert!(code <= 2);
     }
 }

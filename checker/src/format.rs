@@ -72,9 +72,7 @@ pub fn box_numbers(r: &BoxRecord) -> [[f64; 2]; 2] {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Status {
-    /// Proved.
     Certified,
-    /// Claims nothing.
     Failed,
 }
 
@@ -83,17 +81,11 @@ pub enum Status {
 #[serde(deny_unknown_fields)]
 #[allow(dead_code)] // informative fields are parsed (so typed) but not used
 pub struct Certificate {
-    /// Must be `FORMAT_VERSION`.
     pub format_version: u64,
-    /// Free text.
     pub generator: String,
-    /// The model and its units.
     pub model: Model,
-    /// Informative only.
     pub display_units: DisplayUnits,
-    /// [lo, hi] with 0 ≤ lo ≤ hi < 1.
     pub alpha_range: [f64; 2],
-    /// The claims.
     pub claims: Vec<Claim>,
 }
 
@@ -101,15 +93,10 @@ pub struct Certificate {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Model {
-    /// "relaxation-oscillator".
     pub name: String,
-    /// "normalized".
     pub units: String,
-    /// 1.
     pub gravity: f64,
-    /// 1.
     pub table_speed: f64,
-    /// 2.
     pub period: f64,
 }
 
@@ -117,9 +104,7 @@ pub struct Model {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DisplayUnits {
-    /// γ.
     pub gravity: f64,
-    /// ρ̇0.
     pub table_speed: f64,
 }
 
@@ -128,19 +113,12 @@ pub struct DisplayUnits {
 #[serde(deny_unknown_fields)]
 #[allow(dead_code)] // informative fields are parsed (so typed) but not used
 pub struct Claim {
-    /// Stable claim name.
     pub name: String,
-    /// Free text.
     pub statement: String,
-    /// Claim specific, parsed by the claim's module.
     pub settings: serde_json::Value,
-    /// Certified iff every tile is.
     pub status: Status,
-    /// Maximal unions of consecutive certified tiles.
     pub alpha_certified: Vec<[f64; 2]>,
-    /// The α tiles.
     pub tiles: Vec<Tile>,
-    /// Informative only, not checked.
     pub consequences: Option<serde_json::Value>,
 }
 
@@ -148,20 +126,13 @@ pub struct Claim {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Tile {
-    /// [lo, hi].
     pub alpha: [f64; 2],
-    /// Whether the tile claims anything.
     pub status: Status,
-    /// Claim specific, parsed by the claim's module.
     pub parameters: Option<serde_json::Value>,
-    /// Box covers.
     pub covers: Vec<Cover>,
-    /// Tile-level inequalities that failed (failed tiles only).
     #[serde(default)]
     pub tile_failures: Vec<Violation>,
-    /// Number of `x` and `r` leaves.
     pub failed_leaves: u64,
-    /// Unproved boxes (failed tiles only).
     #[serde(default)]
     pub counterexamples: Vec<Counterexample>,
 }
@@ -170,15 +141,10 @@ pub struct Tile {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Cover {
-    /// Chart name.
     pub chart: String,
-    /// Root box in chart coordinates.
     pub root: BoxRecord,
-    /// Number of leaves.
     pub leaves: u64,
-    /// Greatest leaf depth.
     pub max_depth: u32,
-    /// Pre-order code.
     pub tree: String,
 }
 
@@ -187,11 +153,8 @@ pub struct Cover {
 #[serde(deny_unknown_fields)]
 #[allow(dead_code)] // informative fields are parsed (so typed) but not used
 pub struct Violation {
-    /// The inequality.
     pub inequality: String,
-    /// Enclosure of its left side.
     pub lhs: [Nullable; 2],
-    /// Enclosure of its right side.
     pub rhs: [Nullable; 2],
 }
 
@@ -200,20 +163,13 @@ pub struct Violation {
 #[serde(deny_unknown_fields)]
 #[allow(dead_code)] // informative fields are parsed (so typed) but not used
 pub struct Counterexample {
-    /// The tile.
     pub alpha: [f64; 2],
-    /// Chart of the box.
     pub chart: String,
-    /// `L`/`U` path from the root.
     pub path: String,
-    /// The box in chart coordinates.
     pub box_chart: BoxRecord,
-    /// An enclosure of it in sampled coordinates.
     #[serde(rename = "box")]
     pub box_sampled: BoxRecord,
-    /// The inequality that failed.
     pub violation: Violation,
-    /// A point where it fails for certain, if one was found.
     pub witness: Option<Witness>,
 }
 
@@ -222,13 +178,9 @@ pub struct Counterexample {
 #[serde(deny_unknown_fields)]
 #[allow(dead_code)] // informative fields are parsed (so typed) but not used
 pub struct Witness {
-    /// Chart coordinates.
     pub point: [f64; 2],
-    /// Sampled coordinates, enclosed.
     pub sampled: BoxRecord,
-    /// The restitution coefficient.
     pub alpha: f64,
-    /// The inequality at the point.
     pub violation: Violation,
 }
 

@@ -14,6 +14,15 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+/// `return Err(format!(…))` unless the condition holds.
+macro_rules! ensure {
+    ($ok:expr, $($msg:tt)+) => {
+        if !$ok {
+            return Err(format!($($msg)+));
+        }
+    };
+}
+
 mod claims;
 mod format;
 mod identities;
@@ -187,33 +196,27 @@ fn check_certificate(
     stats: &mut Stats,
 ) -> Result<Vec<ClaimSummary>, String> {
     let m = &c.model;
-    if (
+    let known = (
         m.name.as_str(),
         m.units.as_str(),
         m.gravity,
         m.table_speed,
         m.period,
-    ) != ("relaxation-oscillator", "normalized", 1.0, 1.0, 2.0)
-    {
-        return Err(format!("model {m:?}: this checker knows the relaxation-oscillator model in normalized units (1, 1, 2)"));
-    }
+    );
+    let model = ("relaxation-oscillator", "normalized", 1.0, 1.0, 2.0);
+    ensure!(known == model, "model {m:?}: this checker knows {model:?}");
     let d = &c.display_units;
-    if !(d.gravity.is_finite()
-        && d.gravity > 0.0
-        && d.table_speed.is_finite()
-        && d.table_speed > 0.0)
-    {
-        return Err(format!("display_units {d:?} are not positive"));
-    }
+    let positive = |x: f64| x.is_finite() && x > 0.0;
+    ensure!(
+        positive(d.gravity) && positive(d.table_speed),
+        "display_units {d:?} are not positive"
+    );
     let [lo, hi] = c.alpha_range;
-    if !(0.0 <= lo && lo <= hi && hi < 1.0) {
-        return Err(format!(
-            "alpha_range [{lo:?}, {hi:?}] is not within 0 ≤ lo ≤ hi < 1"
-        ));
-    }
-    if c.claims.is_empty() {
-        return Err("no claims".into());
-    }
+    ensure!(
+        0.0 <= lo && lo <= hi && hi < 1.0,
+        "alpha_range [{lo:?}, {hi:?}] is not within 0 ≤ lo ≤ hi < 1"
+    );
+    ensure!(!c.claims.is_empty(), "no claims");
     let mut out = Vec::new();
     for claim in &c.claims {
         claims::check_claim(claim, c.alpha_range, stats)

@@ -154,33 +154,26 @@ pub fn check_claim(claim: &Claim, range: [f64; 2], stats: &mut Stats) -> Result<
         (Some(f), Some(l)) => (f, l),
         _ => return Err("no tiles".into()),
     };
-    if first.alpha[0] != range[0] || last.alpha[1] != range[1] {
-        return Err(format!(
-            "tiles cover [{:?}, {:?}], not alpha_range [{:?}, {:?}]",
-            first.alpha[0], last.alpha[1], range[0], range[1]
-        ));
-    }
+    ensure!(
+        first.alpha[0] == range[0] && last.alpha[1] == range[1],
+        "tiles cover [{:?}, {:?}], not alpha_range {range:?}",
+        first.alpha[0],
+        last.alpha[1]
+    );
     let point_range = range[0] == range[1];
     let mut merged: Vec<[f64; 2]> = Vec::new();
     let mut previous: Option<(&Tile, bool)> = None;
     for t in tiles {
         let [lo, hi] = t.alpha;
         let at = || format!("tile α ∈ [{lo:?}, {hi:?}]");
-        if !(lo < hi || (point_range && lo == hi)) {
-            return Err(format!(
-                "{}: a tile must have lo < hi unless alpha_range is a point",
-                at()
-            ));
-        }
-        if let Some((p, _)) = previous {
-            if p.alpha[1] != lo {
-                return Err(format!(
-                    "{}: does not start where the previous tile ends ({:?})",
-                    at(),
-                    p.alpha[1]
-                ));
-            }
-        }
+        let lo_ok = lo < hi || (point_range && lo == hi);
+        ensure!(lo_ok, "{}: lo < hi unless alpha_range is a point", at());
+        let end = previous.map_or(lo, |(p, _)| p.alpha[1]);
+        ensure!(
+            end == lo,
+            "{}: does not start where the previous tile ends ({end:?})",
+            at()
+        );
         check_tile(kind.as_ref(), t, stats).map_err(|e| format!("{}: {e}", at()))?;
         let certified = t.status == Status::Certified;
         match (certified, previous) {
@@ -195,19 +188,17 @@ pub fn check_claim(claim: &Claim, range: [f64; 2], stats: &mut Stats) -> Result<
         previous = Some((t, certified));
     }
     let all = tiles.iter().all(|t| t.status == Status::Certified);
-    if (claim.status == Status::Certified) != all {
-        return Err(format!(
-            "status is {:?} but {} of its tiles are certified",
-            claim.status,
-            if all { "all" } else { "not all" }
-        ));
-    }
-    if claim.alpha_certified != merged {
-        return Err(format!(
-            "alpha_certified is {:?}, the certified tiles give {merged:?}",
-            claim.alpha_certified
-        ));
-    }
+    ensure!(
+        (claim.status == Status::Certified) == all,
+        "status is {:?} but {} of its tiles are certified",
+        claim.status,
+        if all { "all" } else { "not all" }
+    );
+    ensure!(
+        claim.alpha_certified == merged,
+        "alpha_certified is {:?}, the certified tiles give {merged:?}",
+        claim.alpha_certified
+    );
     Ok(())
 }
 
@@ -218,31 +209,25 @@ fn check_tile(kind: &dyn ClaimKind, t: &Tile, stats: &mut Stats) -> Result<(), S
     let alpha = I::new(t.alpha[0], t.alpha[1]);
     let rules = kind.tile(&alpha, t.parameters.as_ref(), certified)?;
     let layout = kind.covers();
-    if t.covers.len() != layout.len() {
-        return Err(format!(
-            "{} covers, the claim needs {}",
-            t.covers.len(),
-            layout.len()
-        ));
-    }
+    let n = t.covers.len();
+    ensure!(
+        n == layout.len(),
+        "{n} covers, the claim needs {}",
+        layout.len()
+    );
     let mut failed_leaves = 0u64;
     for (k, (cover, &(chart, letters))) in t.covers.iter().zip(layout).enumerate() {
         let at = format!("cover {k} ({})", chart.name());
-        if cover.chart != chart.name() {
-            return Err(format!("{at}: chart is {:?}", cover.chart));
-        }
+        ensure!(
+            cover.chart == chart.name(),
+            "{at}: chart is {:?}",
+            cover.chart
+        );
         let root = Bx::from_record(box_numbers(&cover.root));
-        if !root.is_valid() {
-            return Err(format!("{at}: root {} is not a box", root.show()));
-        }
+        ensure!(root.is_valid(), "{at}: root {} is not a box", root.show());
         if let Some(full) = chart.full_box() {
-            if root != full {
-                return Err(format!(
-                    "{at}: root {} is not the full chart {}",
-                    root.show(),
-                    full.show()
-                ));
-            }
+            let (r, f) = (root.show(), full.show());
+            ensure!(root == full, "{at}: root {r} is not the full chart {f}");
         }
         if certified {
             rules
@@ -268,12 +253,11 @@ fn check_tile(kind: &dyn ClaimKind, t: &Tile, stats: &mut Stats) -> Result<(), S
                     Ok(())
                 };
             }
-            if !letters.contains(&l) {
-                return Err(format!(
-                    "{}: letter not valid for this claim and chart",
-                    here()
-                ));
-            }
+            ensure!(
+                letters.contains(&l),
+                "{}: letter not valid for this claim and chart",
+                here()
+            );
             if certified {
                 prove(rules.as_ref(), k, l, &leaf.bx, stats)
                     .map_err(|e| format!("{}: {e}", here()))?;
@@ -281,54 +265,52 @@ fn check_tile(kind: &dyn ClaimKind, t: &Tile, stats: &mut Stats) -> Result<(), S
             Ok(())
         })
         .map_err(|e| format!("{at}: {e}"))?;
-        if shape.leaves != cover.leaves || shape.max_depth != cover.max_depth {
-            return Err(format!(
-                "{at}: the tree has {} leaves and depth {}, the cover says {} and {}",
-                shape.leaves, shape.max_depth, cover.leaves, cover.max_depth
-            ));
-        }
+        ensure!(
+            (shape.leaves, shape.max_depth) == (cover.leaves, cover.max_depth),
+            "{at}: the tree has {} leaves and depth {}, the cover says {} and {}",
+            shape.leaves,
+            shape.max_depth,
+            cover.leaves,
+            cover.max_depth
+        );
     }
-    if failed_leaves != t.failed_leaves {
-        return Err(format!(
-            "failed_leaves is {}, the trees have {failed_leaves} x/r leaves",
-            t.failed_leaves
-        ));
-    }
+    let listed = t.failed_leaves;
+    ensure!(
+        listed == failed_leaves,
+        "failed_leaves is {listed}, the trees have {failed_leaves} x/r leaves"
+    );
     if certified {
-        if !t.tile_failures.is_empty() || !t.counterexamples.is_empty() {
-            return Err("a certified tile lists failures".into());
-        }
+        let none = t.tile_failures.is_empty() && t.counterexamples.is_empty();
+        ensure!(none, "a certified tile lists failures");
         return Ok(());
     }
-    if t.counterexamples.len() > MAX_COUNTEREXAMPLES {
-        return Err(format!(
-            "{} counterexamples (at most {MAX_COUNTEREXAMPLES})",
-            t.counterexamples.len()
-        ));
-    }
+    let n = t.counterexamples.len();
+    ensure!(
+        n <= MAX_COUNTEREXAMPLES,
+        "{n} counterexamples (at most {MAX_COUNTEREXAMPLES})"
+    );
     for (i, ce) in t.counterexamples.iter().enumerate() {
         let at = format!("counterexample {i} (path {})", ce.path);
         let chart = layout.iter().map(|c| c.0).find(|c| c.name() == ce.chart);
         let chart = chart.ok_or_else(|| format!("{at}: chart {:?} has no cover", ce.chart))?;
         let bx = Bx::from_record(box_numbers(&ce.box_chart));
-        if ce.alpha != t.alpha || !bx.is_valid() || !ce.path.bytes().all(|c| c == b'L' || c == b'U')
-        {
-            return Err(format!("{at}: not a box of this tile"));
-        }
+        let path_ok = ce.path.bytes().all(|c| c == b'L' || c == b'U');
+        ensure!(
+            ce.alpha == t.alpha && bx.is_valid() && path_ok,
+            "{at}: not a box of this tile"
+        );
         if let Some(w) = &ce.witness {
-            let [p0, p1] = w.point;
             let inside = (0..2).all(|d| bx.lo[d] <= w.point[d] && w.point[d] <= bx.hi[d]);
-            if !(inside
-                && p0.is_finite()
-                && p1.is_finite()
+            let ok = inside
+                && w.point.iter().all(|x| x.is_finite())
                 && t.alpha[0] <= w.alpha
-                && w.alpha <= t.alpha[1])
-            {
-                return Err(format!(
-                    "{at}: witness {:?} at α = {:?} is not in the box and tile",
-                    w.point, w.alpha
-                ));
-            }
+                && w.alpha <= t.alpha[1];
+            ensure!(
+                ok,
+                "{at}: witness {:?} at α = {:?} is not in the box and tile",
+                w.point,
+                w.alpha
+            );
             rules
                 .witness(chart, w)
                 .map_err(|e| format!("{at}: witness {:?} at α = {:?}: {e}", w.point, w.alpha))?;
