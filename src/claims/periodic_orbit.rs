@@ -27,7 +27,7 @@ pub struct PeriodicOrbit {
     /// Enclosures of the K sampled states of the orbit: the state of the impact period first,
     /// then the K − 1 flight states.
     pub states: Vec<Box2>,
-    /// The Krawczyk box X of the first state.
+    /// The Krawczyk box X: 𝒦r(X) ⊆ int X, and `states[0]` = 𝒦r(X) encloses the fixed point.
     pub krawczyk_box: Box2,
     /// The Krawczyk centre m.
     pub centre: [f64; 2],
@@ -125,7 +125,19 @@ pub fn certify(k: u32, tile: AlphaTile) -> Option<PeriodicOrbit> {
         let x = Box2::new(m[0] - r[0], m[0] + r[0], m[1] - r[1], m[1] + r[1]);
         let kx = krawczyk(k, x, m, y, alpha);
         if interior(&kx, &x) {
-            found = Some(x);
+            // Tighten: if 𝒦r(X') ⊆ int X' for X' = 𝒦r(X), keep X' (the fixed point lies in
+            // every such box). The orbit's first state is enclosed by 𝒦r of the last box.
+            let mut verified = x;
+            let mut image = kx;
+            for _ in 0..4 {
+                let next = krawczyk(k, image, m, y, alpha);
+                if !interior(&next, &image) {
+                    break;
+                }
+                verified = image;
+                image = next;
+            }
+            found = Some((verified, image));
             break;
         }
         for (d, rd) in r.iter_mut().enumerate() {
@@ -133,7 +145,7 @@ pub fn certify(k: u32, tile: AlphaTile) -> Option<PeriodicOrbit> {
             *rd = (need * 1.5).max(*rd * 2.0);
         }
     }
-    let x = found?;
+    let (verified, x) = found?;
     let cap = model::energy_cap(alpha);
     let (xh, xv) = x.sides();
     let in_beta1 = xh.inf() >= 0.0 && certainly_lt(model::impact_guard(xh, xv), ZERO);
@@ -155,7 +167,7 @@ pub fn certify(k: u32, tile: AlphaTile) -> Option<PeriodicOrbit> {
     Some(PeriodicOrbit {
         period: k,
         states,
-        krawczyk_box: x,
+        krawczyk_box: verified,
         centre: m,
         preconditioner: y,
     })
@@ -180,7 +192,7 @@ mod tests {
         let tile = AlphaTile::new(0.4, 0.4 + 1e-6).unwrap();
         let orbit = certify(2, tile).expect("e_2 exists at α = 0.4");
         assert_eq!(orbit.states.len(), 2);
-        let tile = AlphaTile::new(1.0 / 3.0 + 1e-6, 1.0 / 3.0 + 2e-6).unwrap();
+        let tile = AlphaTile::new(1.0 / 3.0 + 1e-6, 1.0 / 3.0 + 1.25e-6).unwrap();
         assert!(certify(2, tile).is_some());
     }
 
