@@ -27,7 +27,7 @@ pub trait Identity {
 pub struct ModelIdentity(pub usize);
 
 /// How many model identities there are.
-pub const COUNT: usize = 21;
+pub const COUNT: usize = 22;
 
 fn n<T: Num>(k: i64) -> T {
     T::int(k)
@@ -143,10 +143,15 @@ impl Identity for ModelIdentity {
                     ("f̄1(b̄) − e1 = −αA_T(b̄ − e1), velocity", f1().1 - e2, z2)
                 }
             }
-            _ => (
+            20 => (
                 "f̄1 height = −2α g(b̄)",
                 f1().0,
                 c::image_height_from_guard(h(), v(), a()),
+            ),
+            _ => (
+                "g(σ + 2(1 − v), v) = σ/2",
+                c::guard(c::flight_height(t(), v()), v()),
+                t() / n(2),
             ),
         }
     }

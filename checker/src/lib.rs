@@ -84,6 +84,13 @@ fn rejected(message: String) -> Error {
     }
 }
 
+fn malformed(message: String) -> Error {
+    Error {
+        kind: ErrorKind::Malformed,
+        message,
+    }
+}
+
 /// Counts of what was checked.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Stats {
@@ -108,6 +115,26 @@ pub struct ClaimSummary {
     pub alpha_certified: Vec<[f64; 2]>,
 }
 
+impl ClaimSummary {
+    /// "name certified", or "name failed (certified on …)".
+    fn text(&self) -> String {
+        if self.certified {
+            return format!("{} certified", self.name);
+        }
+        let on: Vec<String> = self
+            .alpha_certified
+            .iter()
+            .map(|[a, b]| format!("[{a}, {b}]"))
+            .collect();
+        let on = if on.is_empty() {
+            "no α".into()
+        } else {
+            on.join(" ∪ ")
+        };
+        format!("{} failed (certified on {on})", self.name)
+    }
+}
+
 /// A valid certificate.
 #[derive(Clone, Debug)]
 pub struct Summary {
@@ -124,24 +151,7 @@ pub struct Summary {
 impl Summary {
     /// The one-line report of a valid certificate `name`.
     pub fn line(&self, name: &str) -> String {
-        let claims: Vec<String> = self
-            .claims
-            .iter()
-            .map(|c| {
-                let ranges: Vec<String> = c
-                    .alpha_certified
-                    .iter()
-                    .map(|[a, b]| format!("[{a}, {b}]"))
-                    .collect();
-                let on = if ranges.is_empty() {
-                    "no α".to_string()
-                } else {
-                    ranges.join(" ∪ ")
-                };
-                let status = if c.certified { "certified" } else { "failed" };
-                format!("{} {status} (certified on {on})", c.name)
-            })
-            .collect();
+        let claims: Vec<String> = self.claims.iter().map(ClaimSummary::text).collect();
         let s = &self.stats;
         let refined = if s.refined > 0 {
             format!(", {} after local subdivision", s.refined)
@@ -165,10 +175,7 @@ impl Summary {
 pub fn check_bytes(bytes: &[u8]) -> Result<Summary, Error> {
     let start = Instant::now();
     identities::established().map_err(|e| rejected(format!("cannot validate anything: {e}")))?;
-    let cert = format::parse(bytes).map_err(|message| Error {
-        kind: ErrorKind::Malformed,
-        message,
-    })?;
+    let cert = format::parse(bytes).map_err(malformed)?;
     let mut stats = Stats::default();
     let claims = check_certificate(&cert, &mut stats).map_err(rejected)?;
     Ok(Summary {
@@ -182,10 +189,7 @@ pub fn check_bytes(bytes: &[u8]) -> Result<Summary, Error> {
 /// Checks the certificate file at `path` (at most `MAX_BYTES`).
 pub fn check_file(path: &Path) -> Result<Summary, Error> {
     let start = Instant::now();
-    let bytes = format::read_limited(path).map_err(|message| Error {
-        kind: ErrorKind::Malformed,
-        message,
-    })?;
+    let bytes = format::read_limited(path).map_err(malformed)?;
     let mut summary = check_bytes(&bytes)?;
     summary.seconds = start.elapsed().as_secs_f64();
     Ok(summary)

@@ -2,7 +2,7 @@
 //! every α of the tile, f̄(R(α)) ⊆ R(α), R = {b̄ ∈ 𝒜 : E(b̄) ≤ E_c(α)}.
 //!
 //! Three covers, one per chart, each the full chart; together they cover 𝒜, and each lies in
-//! one branch of f̄ (β1 ⇔ τc ∈ [0, 2): identities 0–2). Leaves:
+//! one branch of f̄ (β1 ⇔ τc ∈ [0, 2): identities 0–2 and 21). Leaves:
 //! - impact `o`: inf E(box) > sup E_c(A): no point of R;
 //! - impact `b`: inf α(1 − v)(2 − τ) ≥ 0 (the image height, identity 5) and
 //!   min(sup[½(1 + α − αv)² − αβ̄], sup[H(v) − α·max(inf E(box), 0)]) ≤ inf E_c(A): both are
