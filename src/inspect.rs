@@ -295,10 +295,35 @@ fn fmt_ranges(rs: &[[f64; 2]]) -> String {
     }
 }
 
-/// "[lo, hi]" of an enclosure scaled to display units, with 6 decimals.
+/// "[lo, hi]" of an enclosure scaled to display units, with at least 6 decimals and enough to
+/// tell lo from hi and to show three digits of a small value.
 fn fmt_iv(x: [f64; 2], scale: f64) -> String {
     let z = |v: f64| if v == 0.0 { 0.0 } else { v * scale };
-    format!("[{:.6}, {:.6}]", z(x[0]), z(x[1]))
+    let (lo, hi) = (z(x[0]), z(x[1]));
+    let digits = |t: f64| (-t.log10()).ceil() as i64;
+    let mut d = 6i64;
+    let width = hi - lo;
+    if width > 0.0 && width.is_finite() {
+        d = d.max(digits(width) + 1);
+    }
+    let m = lo.abs().max(hi.abs());
+    if m > 0.0 && m < 1e-3 {
+        d = d.max(digits(m) + 2);
+    }
+    let d = d.clamp(6, 17) as usize;
+    format!("[{lo:.d$}, {hi:.d$}]")
+}
+
+/// "mid ± radius" of a tight enclosure scaled to display units.
+fn fmt_pm(x: [f64; 2], scale: f64) -> String {
+    let (lo, hi) = (x[0] * scale, x[1] * scale);
+    let mid = 0.5 * (lo + hi) + 0.0;
+    let radius = (hi - mid).max(mid - lo);
+    if radius > 0.0 {
+        format!("{mid:.9} ± {radius:.0e}")
+    } else {
+        format!("{mid:.9} ± 0")
+    }
 }
 
 fn plain(p: &[ExtF64; 2]) -> [f64; 2] {
@@ -422,6 +447,18 @@ fn failed_tiles(c: &ClaimRecord, selected: Option<usize>, u: &Units) -> String {
                 f.inequality, f.lhs[0].0, f.lhs[1].0, f.rhs[0].0, f.rhs[1].0
             );
         }
+        if let Some(orbit) = plot::tile_orbit(t) {
+            let states: Vec<String> = orbit
+                .states
+                .iter()
+                .map(|p| format!("({:.6}, {:.6})", p[0] * u.length(), p[1] * u.velocity()))
+                .collect();
+            let _ = writeln!(
+                s,
+                "    certified periodic orbit (tile parameters): {}",
+                states.join(" → ")
+            );
+        }
         let shown = if Some(i) == selected {
             t.counterexamples.len()
         } else {
@@ -465,14 +502,14 @@ fn orbit_text(n: usize, o: &CertifiedOrbit, u: &Units) -> String {
         s,
         "    {:>2}  {} {} {} then",
         "k",
-        pad("β̄", 27),
-        pad("β̄̇", 27),
+        pad("β̄", 24),
+        pad("β̄̇", 24),
         pad("E", 12)
     );
     for (k, st) in o.steps.iter().enumerate() {
         let then = match (st.next, st.time_to_collision) {
             (Some(Branch::Impact), Some(tau)) => {
-                format!("impact after τc ∈ {}", fmt_iv(tau, u.time()))
+                format!("impact after τc = {}", fmt_pm(tau, u.time()))
             }
             (Some(Branch::Impact), None) => "impact".into(),
             (Some(Branch::Flight), _) => "flight (no impact)".into(),
@@ -483,9 +520,9 @@ fn orbit_text(n: usize, o: &CertifiedOrbit, u: &Units) -> String {
         let notes: Vec<&str> = notes.into_iter().filter(|n| !n.is_empty()).collect();
         let _ = writeln!(
             s,
-            "    {k:>2}  {:<27} {:<27} {:<12} {}",
-            fmt_iv(st.state[0], u.length()),
-            fmt_iv(st.state[1], u.velocity()),
+            "    {k:>2}  {:<24} {:<24} {:<12} {}",
+            fmt_pm(st.state[0], u.length()),
+            fmt_pm(st.state[1], u.velocity()),
             format!("{:.6}", st.energy[1] * u.energy()),
             notes.join("; ")
         );
@@ -585,6 +622,7 @@ pub fn json_report(cert: &Certificate, sel: Selection, plot: Option<&std::path::
                         "failed_leaves": t.failed_leaves,
                         "boxes": t.covers.iter().map(|cv| cv.leaves).sum::<u64>(),
                         "tile_failures": t.tile_failures,
+                        "parameters": t.parameters,
                     })
                 })
                 .collect();
@@ -686,6 +724,18 @@ mod tests {
         assert!(from_sampled(pt(0.5), pt(1.0)).is_none(), "never hit");
         let s = from_sampled(pt(1.0), pt(-1.0)).unwrap();
         assert_eq!(s.time_to_collision, [0.5, 0.5]);
+    }
+
+    #[test]
+    fn intervals_show_the_digits_that_tell_their_ends_apart() {
+        assert_eq!(fmt_iv([0.5, 0.75], 1.0), "[0.500000, 0.750000]");
+        assert_eq!(fmt_iv([-0.0, 1.5e-8], 1.0), "[0.0000000000, 0.0000000150]");
+        assert_eq!(
+            fmt_iv([1.0, 1.0 + 2e-9], 2.0),
+            "[2.0000000000, 2.0000000040]"
+        );
+        assert_eq!(fmt_iv([2e-5, 2e-5], 1.0), "[0.0000200, 0.0000200]");
+        assert_eq!(fmt_pm([0.5, 0.5 + 2e-16], 1.0), "0.500000000 ± 1e-16");
     }
 
     #[test]

@@ -205,17 +205,18 @@ pub fn scene(
     }
     let (boxes, cells) = cover_shapes(c, t, &window)?;
     let mut curves = vec![guard_curve(&window)];
-    curves.extend(energy_cap_curves(lo, hi, &window));
-    curves.extend(k_set_curves(cert, t, &window));
+    let units = Units {
+        gravity: cert.display_units.gravity,
+        table_speed: cert.display_units.table_speed,
+    };
+    curves.extend(energy_cap_curves(lo, hi, &window, &units));
+    curves.extend(k_set_curves(cert, t, &window, &units));
     points.retain(|p| window.contains(p.at));
     Ok(Scene {
         title: title(c, t, tile),
         subtitle: subtitle(t),
         window,
-        units: Units {
-            gravity: cert.display_units.gravity,
-            table_speed: cert.display_units.table_speed,
-        },
+        units,
         boxes,
         cells,
         curves,
@@ -225,6 +226,17 @@ pub fn scene(
     })
 }
 
+/// α for a picture: its shortest decimal form, or 9 significant digits when that is longer.
+fn short(x: f64) -> String {
+    let s = x.to_string();
+    if s.len() <= 12 {
+        return s;
+    }
+    format!("{x:.8e}")
+        .parse::<f64>()
+        .map_or(s, |r| r.to_string())
+}
+
 /// "energy-loss FAILED, α ∈ [0.25, 0.25] (tile 1 of 1)".
 fn title(c: &ClaimRecord, t: &TileRecord, index: usize) -> String {
     let status = match t.status {
@@ -232,9 +244,9 @@ fn title(c: &ClaimRecord, t: &TileRecord, index: usize) -> String {
         Status::Failed => "FAILED",
     };
     let alpha = if t.alpha[0] == t.alpha[1] {
-        format!("α = {}", t.alpha[0])
+        format!("α = {}", short(t.alpha[0]))
     } else {
-        format!("α ∈ [{}, {}]", t.alpha[0], t.alpha[1])
+        format!("α ∈ [{}, {}]", short(t.alpha[0]), short(t.alpha[1]))
     };
     format!(
         "{} {status} on {alpha} (tile {} of {})",
@@ -248,12 +260,24 @@ fn title(c: &ClaimRecord, t: &TileRecord, index: usize) -> String {
 fn subtitle(t: &TileRecord) -> String {
     let boxes: u64 = t.covers.iter().map(|c| c.leaves).sum();
     let charts: Vec<&str> = t.covers.iter().map(|c| c.chart.as_str()).collect();
-    let cover = format!("{boxes} boxes (chart {})", charts.join(", "));
+    let plural = if boxes == 1 { "box" } else { "boxes" };
+    let cover = if charts.is_empty() {
+        "no box cover".to_string()
+    } else {
+        format!("{boxes} {plural} (chart {})", charts.join(", "))
+    };
     if let Some(cx) = t.counterexamples.first() {
         let v = &cx.violation;
         format!(
-            "{} fails: lhs ∈ [{:.6}, {:.6}], rhs ∈ [{:.6}, {:.6}]; {} unproved of {cover}",
-            v.inequality, v.lhs[0].0, v.lhs[1].0, v.rhs[0].0, v.rhs[1].0, t.failed_leaves
+            "{} fails: lhs ∈ [{:.9}, {:.9}], rhs ∈ [{:.9}, {:.9}] (sup lhs − inf rhs = {:.2e}); \
+             {} unproved of {cover}",
+            v.inequality,
+            v.lhs[0].0,
+            v.lhs[1].0,
+            v.rhs[0].0,
+            v.rhs[1].0,
+            v.lhs[1].0 - v.rhs[0].0,
+            t.failed_leaves
         )
     } else if let Some(f) = t.tile_failures.first() {
         format!("tile inequality {} fails; {cover}", f.inequality)
@@ -335,11 +359,17 @@ fn energy_cap_parabola(alpha: f64) -> Vec<Pt> {
 }
 
 /// ∂R at both ends of the tile.
-fn energy_cap_curves(lo: f64, hi: f64, w: &Window) -> Vec<Curve> {
+fn energy_cap_curves(lo: f64, hi: f64, w: &Window, units: &Units) -> Vec<Curve> {
+    let unit = if units.is_normalized() {
+        ""
+    } else {
+        " (normalized)"
+    };
     let mut out = vec![Curve {
         label: format!(
-            "∂R: E = β̄ + β̄̇²/2 = E_c(α) = {:.4} (α = {hi})",
-            model::energy_cap(hi)
+            "∂R: E = β̄ + β̄̇²/2 = E_c(α), E_c = {:.4} at α = {}{unit}",
+            model::energy_cap(hi),
+            short(hi)
         ),
         pieces: clip_polyline(&energy_cap_parabola(hi), w),
         kind: CurveKind::EnergyCap,
@@ -347,7 +377,11 @@ fn energy_cap_curves(lo: f64, hi: f64, w: &Window) -> Vec<Curve> {
     }];
     if lo < hi {
         out.push(Curve {
-            label: format!("∂R at α = {lo}: E_c = {:.4}", model::energy_cap(lo)),
+            label: format!(
+                "∂R at α = {}: E_c = {:.4}{unit}",
+                short(lo),
+                model::energy_cap(lo)
+            ),
             pieces: clip_polyline(&energy_cap_parabola(lo), w),
             kind: CurveKind::EnergyCap,
             dashed: true,
@@ -374,7 +408,7 @@ fn k_outline(alpha: f64, c: f64, r: f64) -> Vec<Pt> {
 
 /// 𝒦 from the contraction tile: the selected tile if it is one, else the contraction tile of
 /// the certificate whose α range contains the middle of the selected tile.
-fn k_set_curves(cert: &Certificate, t: &TileRecord, w: &Window) -> Vec<Curve> {
+fn k_set_curves(cert: &Certificate, t: &TileRecord, w: &Window, units: &Units) -> Vec<Curve> {
     let mid = 0.5 * (t.alpha[0] + t.alpha[1]);
     let source = if k_parameters(t).is_some() {
         Some(t)
@@ -394,14 +428,22 @@ fn k_set_curves(cert: &Certificate, t: &TileRecord, w: &Window) -> Vec<Curve> {
     let lo = t.alpha[0].max(k.alpha[0]);
     let hi = t.alpha[1].min(k.alpha[1]);
     let mut out = vec![Curve {
-        label: format!("𝒦(α), α = {hi}: c = {weight:.4}, ρ = {radius:.4}"),
+        label: format!(
+            "𝒦(α), α = {}: c = {weight:.4}, ρ = {radius:.4}{}",
+            short(hi),
+            if units.is_normalized() {
+                ""
+            } else {
+                " (normalized)"
+            }
+        ),
         pieces: clip_polyline(&k_outline(hi, weight, radius), w),
         kind: CurveKind::KSet,
         dashed: false,
     }];
     if lo < hi {
         out.push(Curve {
-            label: format!("𝒦(α) at α = {lo}"),
+            label: format!("𝒦(α) at α = {}", short(lo)),
             pieces: clip_polyline(&k_outline(lo, weight, radius), w),
             kind: CurveKind::KSet,
             dashed: true,
@@ -413,9 +455,9 @@ fn k_set_curves(cert: &Certificate, t: &TileRecord, w: &Window) -> Vec<Curve> {
 /// The α ends of a tile, named for a legend: "α = a" or "α = lo and hi".
 fn alpha_ends(lo: f64, hi: f64) -> (Vec<f64>, String) {
     if lo < hi {
-        (vec![hi, lo], format!("α = {lo} and {hi}"))
+        (vec![hi, lo], format!("α = {} and {}", short(lo), short(hi)))
     } else {
-        (vec![hi], format!("α = {hi}"))
+        (vec![hi], format!("α = {}", short(hi)))
     }
 }
 
@@ -529,11 +571,11 @@ pub fn tile_orbit(t: &TileRecord) -> Option<Orbit> {
 /// Names of the regions, placed inside them.
 fn region_labels(alpha: f64, w: &Window) -> Vec<(String, Pt)> {
     let e = model::energy_cap(alpha);
-    let x = 0.78 * w.x[1];
+    let x = 0.9 * w.x[1];
     let mut out = vec![
-        ("β2".to_string(), [x, 1.0 - x / 2.0 + 0.25]),
-        ("β1".to_string(), [x, 1.0 - x / 2.0 - 0.35]),
-        ("R".to_string(), [0.5 * e, -0.5 * e.sqrt()]),
+        ("β2".to_string(), [x, 1.0 - x / 2.0 + 0.5]),
+        ("β1".to_string(), [x, 1.0 - x / 2.0 - 0.45]),
+        ("R".to_string(), [0.35 * e, 0.2]),
     ];
     out.push((
         "outside 𝒜".to_string(),
@@ -655,6 +697,13 @@ mod tests {
         assert_eq!(pts.len(), 5);
         assert_eq!(pts.iter().filter(|p| !p.tag.is_empty()).count(), 2);
         assert!(subharmonic_points(0.25, 0.3333).is_empty());
+    }
+
+    #[test]
+    fn long_alphas_are_shortened_for_the_picture() {
+        assert_eq!(short(0.25), "0.25");
+        assert_eq!(short(0.31246874999999996), "0.31246875");
+        assert_eq!(short(0.2916375), "0.2916375");
     }
 
     #[test]

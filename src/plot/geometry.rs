@@ -308,7 +308,9 @@ pub fn priority(letter: u8) -> u8 {
     match letter {
         b'r' => 9,
         b'x' => 8,
+        b'k' => 7,
         b'c' => 6,
+        b'a' => 5,
         b'm' => 5,
         b'f' => 4,
         b'b' => 3,

@@ -96,9 +96,19 @@ fn leaf_colour(letter: u8) -> RGBColor {
         b'c' => RGBColor(250, 216, 150),
         b'x' => RGBColor(245, 130, 20),
         b'r' => RGBColor(215, 20, 28),
-        _ => RGBColor(236, 236, 160),
+        b'a' => RGBColor(232, 232, 150),
+        b'k' => RGBColor(244, 186, 214),
+        other => OTHER_LEAVES[usize::from(other) % OTHER_LEAVES.len()],
     }
 }
+
+/// Fills for leaf letters this program does not know, chosen by the letter.
+const OTHER_LEAVES: [RGBColor; 4] = [
+    RGBColor(190, 226, 220),
+    RGBColor(226, 200, 170),
+    RGBColor(200, 214, 170),
+    RGBColor(214, 190, 214),
+];
 
 /// The legend text of a leaf letter.
 fn leaf_meaning(letter: u8) -> String {
@@ -110,12 +120,14 @@ fn leaf_meaning(letter: u8) -> String {
         b'c' => "c: in β1 ∩ R and maps into 𝒦".into(),
         b'x' => "x: NOT PROVED (undecided at the depth limit)".into(),
         b'r' => "r: REFUTED: the claim provably fails at a point of the box".into(),
+        b'a' => "a: orbits enter 𝒦 within its rank of returns".into(),
+        b'k' => "k: inside 𝒦 for every α of the tile".into(),
         other => format!("{}: leaf kind '{}'", other as char, other as char),
     }
 }
 
 /// The canonical legend order of leaf letters: failures first.
-const LEAF_ORDER: [u8; 7] = [b'r', b'x', b'c', b'm', b'f', b'b', b'o'];
+const LEAF_ORDER: [u8; 9] = [b'r', b'x', b'k', b'c', b'a', b'm', b'f', b'b', b'o'];
 
 /// A darker shade for box edges.
 fn darker(c: RGBColor, f: f64) -> RGBColor {
@@ -298,6 +310,29 @@ fn axis_descriptions(scene: &Scene) -> (String, String) {
     }
 }
 
+/// A tick label for `x` on an axis spanning `range`: as many decimals as the tick spacing
+/// needs, and "0" rather than "-0.0".
+fn tick(x: f64, range: f64) -> String {
+    // plotters puts at most 12 labels at a spacing of 1, 2 or 5 times a power of ten.
+    let raw = (range / 12.0).max(1e-300);
+    let power = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * power)
+        .find(|&s| s >= raw * (1.0 - 1e-9))
+        .unwrap_or(10.0 * power);
+    let decimals = (-(step.log10() + 1e-9).floor()).clamp(0.0, 12.0) as usize;
+    let s = format!("{x:.decimals$}");
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        "0".into()
+    } else {
+        s
+    }
+}
+
 fn draw_mesh<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     chart: &mut Chart<DB>,
@@ -309,11 +344,17 @@ fn draw_mesh<DB: DrawingBackend>(
         _ => BLACK.into(),
     };
     let numbers = TextStyle::from((FAMILY, 16).into_font()).color(&ink);
+    let scale = [scene.units.length(), scene.units.velocity()];
+    let size = scene.window.size();
+    let x_tick = |x: &f64| tick(*x, size[0] * scale[0]);
+    let y_tick = |y: &f64| tick(*y, size[1] * scale[1]);
     chart
         .configure_mesh()
         .label_style(numbers)
         .x_labels(12)
         .y_labels(12)
+        .x_label_formatter(&x_tick)
+        .y_label_formatter(&y_tick)
         .light_line_style(RGBColor(240, 240, 240))
         .bold_line_style(RGBColor(215, 215, 215))
         .draw()
@@ -456,6 +497,9 @@ fn arrowhead(a: (i32, i32), b: (i32, i32), back: f64) -> Option<Vec<(i32, i32)>>
     ])
 }
 
+/// Arrow tips stop this many pixels before the state they point to, clear of its marker.
+const ARROW_BACK: f64 = 9.0;
+
 /// The most orbit states that get a step number written beside them.
 const NUMBERED_STATES: usize = 4;
 
@@ -486,7 +530,7 @@ fn draw_orbits<DB: DrawingBackend>(
                 .map_err(err)?;
             if b == pair[1] {
                 let (pa, pb) = (chart.backend_coord(&to(&a)), chart.backend_coord(&to(&b)));
-                if let Some(head) = arrowhead(pa, pb, 5.0) {
+                if let Some(head) = arrowhead(pa, pb, ARROW_BACK) {
                     root.draw(&Polygon::new(head, colour.filled()))
                         .map_err(err)?;
                 }
@@ -594,7 +638,10 @@ enum Sample {
 
 /// The legend rows of a scene: (sample, text).
 fn legend_rows(scene: &Scene) -> Vec<(Sample, String)> {
-    let mut rows = vec![(Sample::None, "Boxes, by how each was proved".to_string())];
+    let mut rows = Vec::new();
+    if !scene.boxes.is_empty() || !scene.cells.is_empty() {
+        rows.push((Sample::None, "Boxes, by how each was proved".to_string()));
+    }
     let present =
         |l: u8| scene.boxes.iter().any(|(_, x)| *x == l) || scene.cells.iter().any(|c| c.2 == l);
     let mut letters: Vec<u8> = LEAF_ORDER.into_iter().filter(|&l| present(l)).collect();
@@ -618,7 +665,9 @@ fn legend_rows(scene: &Scene) -> Vec<(Sample, String)> {
             "  (boxes under 3 px drawn as 3 px cells)".to_string(),
         ));
     }
-    rows.push((Sample::None, String::new()));
+    if !rows.is_empty() {
+        rows.push((Sample::None, String::new()));
+    }
     rows.push((Sample::None, "Regions".to_string()));
     if scene.window.x[0] < 0.0 {
         rows.push((
@@ -778,6 +827,15 @@ mod tests {
         let svg = String::from_utf8(render(&small_scene(), ImageFormat::Svg).unwrap()).unwrap();
         assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
         assert!(svg.contains("\n∂β2\n") && svg.contains("\nt\n"));
+    }
+
+    #[test]
+    fn tick_labels_have_the_decimals_their_spacing_needs() {
+        assert_eq!(tick(-0.0001, 5.0), "0");
+        assert_eq!(tick(-1.5, 5.0), "-1.5");
+        assert_eq!(tick(0.01, 0.085), "0.01");
+        assert_eq!(tick(0.2, 1.6), "0.2");
+        assert_eq!(tick(20.0, 100.0), "20");
     }
 
     #[test]
