@@ -513,6 +513,12 @@ fn unknown_keys_and_versions() {
         "cover key",
         2,
         "unknown field",
+        &mutated(full, |v| cover(v, "contraction", 0, 0)["rank"] = json!("")),
+    );
+    rejected(
+        "ranks outside attraction",
+        1,
+        "ranks belong to attraction covers",
         &mutated(full, |v| cover(v, "contraction", 0, 0)["ranks"] = json!("")),
     );
     rejected(

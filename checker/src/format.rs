@@ -146,6 +146,8 @@ pub struct Cover {
     pub leaves: u64,
     pub max_depth: u32,
     pub tree: String,
+    /// Attraction covers only (ranks of `a` leaves).
+    pub ranks: Option<String>,
 }
 
 /// An inequality with interval values (no proof).

@@ -223,6 +223,10 @@ fn check_tile(kind: &dyn ClaimKind, t: &Tile, stats: &mut Stats) -> Result<(), S
             "{at}: chart is {:?}",
             cover.chart
         );
+        ensure!(
+            cover.ranks.is_none(),
+            "{at}: ranks belong to attraction covers"
+        );
         let root = Bx::from_record(box_numbers(&cover.root));
         ensure!(root.is_valid(), "{at}: root {} is not a box", root.show());
         if let Some(full) = chart.full_box() {
