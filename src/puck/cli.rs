@@ -112,7 +112,7 @@ pub struct PuckArgs {
     pub sweep: bool,
 
     /// Grid values of x*/h for --sweep.
-    #[arg(long, value_name = "LIST", default_value = "0.1,0.2,0.35,0.5,1,2")]
+    #[arg(long, value_name = "LIST", default_value = "0.1,0.25,0.5,1,2")]
     pub sweep_ratios: String,
 
     /// Grid values of α for --sweep.

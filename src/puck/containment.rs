@@ -285,3 +285,90 @@ pub fn prove_radius(s: &Setup, max_leaves: u64) -> RadiusProof {
         set_failures,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::interval::iv;
+    use crate::puck::task::{u_star, w_star, UStar};
+    use proptest::prelude::*;
+
+    /// A diagonal setup around the example task with the gain K = 0 replaced by a small law.
+    fn setup(r: f64) -> Setup {
+        let (alpha, x, h) = (pt(0.7), pt(11.0), pt(31.0));
+        Setup {
+            alpha,
+            w_star: w_star(x, h),
+            u_star: u_star(alpha, h, UStar::Derived),
+            k: [[0.0, -0.25, 0.09, -0.8], [0.0, -0.15, 0.05, 0.18]],
+            l: [
+                [1.0, 0.0, 0.0, 0.0],
+                [0.5, 2.0, 0.0, 0.0],
+                [0.1, -0.3, 1.5, 0.0],
+                [0.0, 0.2, 0.1, 1.2],
+            ],
+            lambda: 0.99,
+            r,
+            plane: Plane {
+                x: [0.0, 22.0],
+                z: [-15.5, 46.5],
+            },
+            max_depth: 40,
+        }
+    }
+
+    #[test]
+    fn eta_coordinates_round_trip() {
+        let s = setup(1.0);
+        let y = [pt(0.3), pt(-0.2), pt(0.7), pt(1.1)];
+        let back = from_eta(&s.l, &to_eta(&s.l, &y));
+        for i in 0..4 {
+            assert!(back[i].contains(y[i].inf()) && back[i].wid() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn the_transformed_jacobian_is_u_j_u_inverse() {
+        let s = setup(1.0);
+        let j: IMat<4, 4> = std::array::from_fn(|i| std::array::from_fn(|k| pt((i * 4 + k) as f64 * 0.1 - 0.5)));
+        let g = transformed_jacobian(&s.l, &j);
+        let u = nalgebra::Matrix4::from_fn(|i, k| s.l[k][i]);
+        let jm = nalgebra::Matrix4::from_fn(|i, k| j[i][k].mid());
+        let want = u * jm * u.try_inverse().unwrap();
+        for i in 0..4 {
+            for k in 0..4 {
+                assert!((g[i][k].mid() - want[(i, k)]).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn a_box_far_outside_the_plane_fails_with_a_named_condition() {
+        let s = setup(1.0);
+        let y = [iv(20.0, 21.0), ZERO, ZERO, ZERO];
+        let v = check_box(&s, &y).unwrap();
+        assert_eq!(v.inequality, "x in plane");
+    }
+
+    proptest! {
+        /// The interval evaluation over a box contains the f64 evaluation (value and Jacobian)
+        /// at a point of the box.
+        #[test]
+        fn box_evaluation_encloses_points(
+            c in prop::array::uniform4(-0.05f64..0.05), w in 1e-6f64..0.02,
+            t in prop::array::uniform4(0.0f64..1.0),
+        ) {
+            let s = setup(1.0);
+            let y: [I; 4] = std::array::from_fn(|i| iv(c[i], c[i] + w));
+            let e = evaluate(&s, &y);
+            let p: [f64; 4] = std::array::from_fn(|i| (c[i] + t[i] * w).min(c[i] + w));
+            let ep = evaluate(&s, &p.map(pt));
+            for i in 0..4 {
+                prop_assert!(ep.next[i].v.subset(e.next[i].v));
+                for k in 0..4 {
+                    prop_assert!(ep.next[i].d[k].subset(e.next[i].d[k]));
+                }
+            }
+        }
+    }
+}

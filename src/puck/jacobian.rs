@@ -214,4 +214,37 @@ mod tests {
         let lin = linearize(&p, UStar::Paper);
         assert!(lin.residual.iter().any(|r| !r.contains(0.0)));
     }
+
+    use crate::puck::model;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// AD Jacobians over f64 agree with central finite differences of the model, and the
+        /// interval AD encloses the f64 AD at the same point.
+        #[test]
+        fn ad_matches_finite_differences(
+            x in 0.5f64..20.0, z in -3.0f64..3.0, xd in -3.0f64..3.0, zd in -10.0f64..-0.5,
+            u1 in 0.1f64..10.0, u2 in -3.0f64..3.0, alpha in 0.01f64..0.99,
+        ) {
+            let v = [x, z, xd, zd, u1, u2];
+            let (a, b, _) = jacobians(alpha, [x, z, xd, zd], [u1, u2]);
+            let (ai, bi, _) = jacobians(pt(alpha), v[..4].iter().map(|&q| pt(q)).collect::<Vec<_>>().try_into().unwrap(), [pt(u1), pt(u2)]);
+            for j in 0..6 {
+                let h = 1e-6 * (1.0 + v[j].abs());
+                let mut p = v;
+                let mut m = v;
+                p[j] += h;
+                m[j] -= h;
+                let fp = model::step(&[p[0], p[1], p[2], p[3]], &[p[4], p[5]], alpha, 1.0);
+                let fm = model::step(&[m[0], m[1], m[2], m[3]], &[m[4], m[5]], alpha, 1.0);
+                for i in 0..4 {
+                    let fd = (fp[i] - fm[i]) / (2.0 * h);
+                    let ad = if j < 4 { a[i][j] } else { b[i][j - 4] };
+                    let adi = if j < 4 { ai[i][j] } else { bi[i][j - 4] };
+                    prop_assert!((fd - ad).abs() <= 1e-5 * (1.0 + ad.abs()), "d f{i}/d v{j}: fd {fd} ad {ad}");
+                    prop_assert!(adi.contains(ad));
+                }
+            }
+        }
+    }
 }

@@ -97,4 +97,68 @@ mod tests {
         let n_after = c * v[1] - s * v[0];
         assert!((n_after - (-0.8 * n_before + 1.8 * -0.4)).abs() < 1e-14);
     }
+
+    use crate::interval::{iv, pt, I};
+    use crate::puck::simulate::continuous_step;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The closed-form map agrees with the independent atan2/cos/sin + Runge–Kutta model.
+        #[test]
+        fn map_matches_the_continuous_simulation(
+            x in 0.5f64..20.0, z in -5.0f64..5.0, xd in -3.0f64..3.0, zd in -10.0f64..-0.5,
+            u1 in 0.1f64..10.0, u2 in -3.0f64..3.0, alpha in 0.01f64..0.99, g in 0.5f64..400.0,
+        ) {
+            let w = [x, z, xd, zd];
+            let a = step(&w, &[u1, u2], alpha, g);
+            let b = continuous_step(&w, &[u1, u2], alpha, g, 8);
+            for i in 0..4 {
+                let scale = 1.0 + a[i].abs();
+                prop_assert!((a[i] - b[i]).abs() <= 1e-9 * scale, "{i}: {} vs {}", a[i], b[i]);
+            }
+        }
+
+        /// A point of a random box maps inside the interval enclosure over the box.
+        #[test]
+        fn interval_enclosure_contains_point_values(
+            x in 0.5f64..20.0, z in -5.0f64..5.0, xd in -3.0f64..3.0, zd in -10.0f64..-0.5,
+            u1 in 0.1f64..10.0, u2 in -3.0f64..3.0, alpha in 0.01f64..0.99,
+            wid in 1e-6f64..0.5, t in prop::array::uniform6(0.0f64..1.0),
+        ) {
+            let lo = [x, z, xd, zd, u1, u2];
+            let boxi: [I; 6] = std::array::from_fn(|i| iv(lo[i], lo[i] + wid));
+            let p: [f64; 6] = std::array::from_fn(|i| (lo[i] + t[i] * wid).min(lo[i] + wid));
+            let fi = step(&[boxi[0], boxi[1], boxi[2], boxi[3]], &[boxi[4], boxi[5]], pt(alpha), pt(1.0));
+            let fp = step(&[p[0], p[1], p[2], p[3]], &[p[4], p[5]], alpha, 1.0);
+            for i in 0..4 {
+                prop_assert!(fi[i].contains(fp[i]), "{i}: {} not in {:?}", fp[i], fi[i]);
+            }
+        }
+
+        /// The scaling lemma: f(D w, E u) = D f(w, u) for D = diag(μ, μ, √μ, √μ), E = √μ I (g = 1),
+        /// and with gravity g, f_g(w, u) = S f_1(S⁻¹ w, T⁻¹ u), S = diag(1, 1, √g, √g),
+        /// T = diag(1/√g, √g).
+        #[test]
+        fn scaling_lemma(
+            x in 0.5f64..20.0, z in -5.0f64..5.0, xd in -3.0f64..3.0, zd in -10.0f64..-0.5,
+            u1 in 0.1f64..10.0, u2 in -3.0f64..3.0, alpha in 0.01f64..0.99, mu in 0.01f64..100.0,
+            g in 0.1f64..500.0,
+        ) {
+            let w = [x, z, xd, zd];
+            let r = mu.sqrt();
+            let lhs = step(&[mu * x, mu * z, r * xd, r * zd], &[r * u1, r * u2], alpha, 1.0);
+            let f = step(&w, &[u1, u2], alpha, 1.0);
+            let rhs = [mu * f[0], mu * f[1], r * f[2], r * f[3]];
+            for i in 0..4 {
+                prop_assert!((lhs[i] - rhs[i]).abs() <= 1e-9 * (1.0 + rhs[i].abs()));
+            }
+            let sg = g.sqrt();
+            let fg = step(&w, &[u1, u2], alpha, g);
+            let f1 = step(&[x, z, xd / sg, zd / sg], &[u1 * sg, u2 / sg], alpha, 1.0);
+            let back = [f1[0], f1[1], sg * f1[2], sg * f1[3]];
+            for i in 0..4 {
+                prop_assert!((fg[i] - back[i]).abs() <= 1e-9 * (1.0 + fg[i].abs()));
+            }
+        }
+    }
 }

@@ -125,9 +125,11 @@ fn draw<DB: DrawingBackend>(
         .map(|c| c.best_percent.max(c.default_percent))
         .fold(3.5f64, f64::max)
         * 1.1;
+    // The x axis is log10(x*/h), labelled with x*/h itself.
+    let lg = |q: f64| q.log10();
     let (x0, x1) = (
-        ratios.iter().cloned().fold(f64::INFINITY, f64::min) * 0.8,
-        ratios.iter().cloned().fold(0.0, f64::max) * 1.25,
+        lg(ratios.iter().cloned().fold(f64::INFINITY, f64::min)) - 0.1,
+        lg(ratios.iter().cloned().fold(0.0, f64::max)) + 0.1,
     );
     let mut builder = ChartBuilder::on(root);
     builder.margin(20);
@@ -144,12 +146,14 @@ fn draw<DB: DrawingBackend>(
             .y_label_area_size(70);
     }
     let mut chart = builder
-        .build_cartesian_2d((x0..x1).log_scale(), 0.0..ymax)
+        .build_cartesian_2d(x0..x1, 0.0..ymax)
         .map_err(e)?;
     if text {
         chart
             .configure_mesh()
             .x_desc("x*/h (log scale)")
+            .x_labels(12)
+            .x_label_formatter(&|v| format!("{:.3}", 10f64.powf(*v)))
             .y_desc("certified zdot half-width, % of |zdot*|")
             .label_style(("sans-serif", 16))
             .draw()
@@ -163,7 +167,7 @@ fn draw<DB: DrawingBackend>(
         let row: Vec<&Cell> = cells.iter().filter(|c| c.alpha == alpha).collect();
         let series = chart
             .draw_series(std::iter::once(PathElement::new(
-                row.iter().map(|c| (c.ratio, c.default_percent)).collect::<Vec<_>>(),
+                row.iter().map(|c| (lg(c.ratio), c.default_percent)).collect::<Vec<_>>(),
                 col.stroke_width(2),
             )))
             .map_err(e)?;
@@ -173,29 +177,35 @@ fn draw<DB: DrawingBackend>(
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
         }
         chart
-            .draw_series(row.iter().map(|c| Circle::new((c.ratio, c.default_percent), 4, col.filled())))
+            .draw_series(row.iter().map(|c| Circle::new((lg(c.ratio), c.default_percent), 4, col.filled())))
+            .map_err(e)?;
+        chart
+            .draw_series(row.iter().map(|c| Circle::new((lg(c.ratio), c.best_percent), 4, col.stroke_width(2))))
             .map_err(e)?;
         for w in row.windows(2) {
             chart
                 .draw_series(std::iter::once(plotters::element::DashedPathElement::new(
-                    vec![(w[0].ratio, w[0].best_percent), (w[1].ratio, w[1].best_percent)],
-                    6,
-                    4,
-                    col.stroke_width(1),
+                    vec![(lg(w[0].ratio), w[0].best_percent), (lg(w[1].ratio), w[1].best_percent)],
+                    8,
+                    5,
+                    col.stroke_width(2),
                 )))
                 .map_err(e)?;
         }
     }
     for (level, label) in [(2.0, "paper: containment <= 2 %"), (3.0, "paper: attraction diameter <= 6 % (half-width 3 %)")] {
+        let grey = RGBColor(90, 90, 90);
         let s = chart
-            .draw_series(std::iter::once(PathElement::new(
+            .draw_series(std::iter::once(plotters::element::DashedPathElement::new(
                 vec![(x0, level), (x1, level)],
-                BLACK.mix(0.4).stroke_width(1),
+                3,
+                3,
+                grey.stroke_width(2),
             )))
             .map_err(e)?;
         if text {
             s.label(label)
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.4)));
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey.stroke_width(2)));
         }
     }
     if text {
@@ -211,12 +221,25 @@ fn draw<DB: DrawingBackend>(
     Ok(())
 }
 
+/// Registers DejaVu Sans (loaded at run time) with plotters for the text of both backends;
+/// false if the font is missing (the plots are then drawn without text).
+fn font_registered() -> bool {
+    static FONT: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *FONT.get_or_init(|| {
+        std::fs::read(FONT_PATH).ok().is_some_and(|bytes| {
+            let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+            plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok()
+        })
+    })
+}
+
 /// SVG bytes of the plot.
 pub fn svg(cells: &[Cell], ratios: &[f64], alphas: &[f64], poles: &[f64; 4]) -> Result<Vec<u8>, String> {
+    let text = font_registered();
     let mut s = String::new();
     {
         let root = SVGBackend::with_string(&mut s, SIZE).into_drawing_area();
-        draw(&root, cells, ratios, alphas, poles, true)?;
+        draw(&root, cells, ratios, alphas, poles, text)?;
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(s.into_bytes())
@@ -224,13 +247,7 @@ pub fn svg(cells: &[Cell], ratios: &[f64], alphas: &[f64], poles: &[f64; 4]) -> 
 
 /// PNG bytes of the plot; its text uses DejaVu Sans loaded at run time (no text if missing).
 pub fn png(cells: &[Cell], ratios: &[f64], alphas: &[f64], poles: &[f64; 4]) -> Result<Vec<u8>, String> {
-    static FONT: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    let text = *FONT.get_or_init(|| {
-        std::fs::read(FONT_PATH).ok().is_some_and(|bytes| {
-            let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-            plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok()
-        })
-    });
+    let text = font_registered();
     let (w, h) = SIZE;
     let mut rgb = vec![0u8; w as usize * h as usize * 3];
     {
@@ -264,10 +281,11 @@ pub fn run(req: &Request, ratios: &[f64], alphas: &[f64], out: &Path, format: Fo
     progress.finish();
     let poles = req.settings.poles;
     let table = csv(&cells);
-    let svg = svg(&cells, ratios, alphas, &poles).map_err(|m| Error::input(format!("plot: {m}")))?;
-    let png = png(&cells, ratios, alphas, &poles).map_err(|m| Error::input(format!("plot: {m}")))?;
     let paths = [out.join("puck_sweep.csv"), out.join("puck_sweep.svg"), out.join("puck_sweep.png")];
     write(&paths[0], table.as_bytes())?;
+    let plot_error = |m: String| Error::input(format!("plot: {m} (the table {} was written)", paths[0].display()));
+    let svg = svg(&cells, ratios, alphas, &poles).map_err(plot_error)?;
+    let png = png(&cells, ratios, alphas, &poles).map_err(plot_error)?;
     write(&paths[1], &svg)?;
     write(&paths[2], &png)?;
     match format {

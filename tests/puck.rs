@@ -1,0 +1,200 @@
+//! End-to-end tests of `impactcert puck`: the binary is run as a user would run it.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_impactcert");
+
+/// Small budgets so that each run takes a few seconds.
+const FAST: [&str; 4] = ["--max-boxes", "4096", "--bisection-steps", "2"];
+
+fn run(args: &[&str]) -> Output {
+    Command::new(BIN).arg("puck").args(args).output().expect("the binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn example(dir: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "--alpha", "0.7", "--x", "11", "--apex", "31", "--poles", "0.2,0.3,0.4,0.5",
+        "--out", dir.to_str().unwrap(),
+    ];
+    args.extend_from_slice(&FAST);
+    args.extend_from_slice(extra);
+    run(&args)
+}
+
+fn certificate(dir: &Path) -> serde_json::Value {
+    let bytes = std::fs::read(dir.join("puck_0.7_11_31.json")).expect("certificate written");
+    serde_json::from_slice(&bytes).expect("certificate is JSON")
+}
+
+#[test]
+fn the_example_is_certified_and_summarized_in_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = example(dir.path(), &["--format", "json"]);
+    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+    let s: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(s["fixed_point"], true);
+    assert_eq!(s["controllable"], true);
+    let rho = s["spectrum_radius"].as_f64().unwrap();
+    assert!((0.5..0.5001).contains(&rho), "{rho}");
+    assert!(s["radius"].as_f64().unwrap() > 0.0);
+    let certified = s["zdot_halfwidth_percent"].as_f64().unwrap();
+    let outer = s["outer_estimate_percent"].as_f64().unwrap();
+    assert!(certified > 0.0 && certified <= outer, "{certified} vs {outer}");
+    let kappa = s["condition_number"].as_array().unwrap();
+    assert!(kappa[0].as_f64().unwrap() > 1000.0);
+    let c = certificate(dir.path());
+    assert_eq!(c["format_version"], 1);
+    assert_eq!(c["model"]["name"], "puck");
+    let names: Vec<&str> = c["claims"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["fixed-point", "jacobians", "controllability", "spectrum", "containment"]);
+    for claim in c["claims"].as_array().unwrap() {
+        assert_eq!(claim["status"], "certified", "{}", claim["name"]);
+    }
+    // The paper's A₁₂ is listed as a discrepancy.
+    let d = &c["claims"][1]["paper_discrepancies"];
+    assert_eq!(d.as_array().unwrap().len(), 1);
+    assert_eq!((d[0]["matrix"].as_str(), d[0]["row"].as_u64(), d[0]["col"].as_u64()), (Some("A"), Some(1), Some(2)));
+    // The containment tree decodes and its leaves cover the root.
+    let ct = &c["claims"][4];
+    let r = ct["r"].as_f64().unwrap();
+    let root = impactcert::puck::containment::root(r);
+    let leaves = impactcert::puck::tree::leaves(root, ct["tree"].as_str().unwrap()).unwrap();
+    assert_eq!(leaves.len() as u64, ct["leaves"].as_u64().unwrap());
+    assert!(leaves.iter().all(|(_, l)| *l == b'o' || *l == b'c'));
+}
+
+#[test]
+fn the_text_report_names_every_claim() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = example(dir.path(), &["--no-certificate"]);
+    assert_eq!(o.status.code(), Some(0));
+    let out = stdout(&o);
+    for name in ["fixed-point", "jacobians", "controllability", "spectrum", "containment", "outer estimate"] {
+        assert!(out.contains(name), "{name} missing in\n{out}");
+    }
+    assert!(out.contains("A12"));
+    assert!(std::fs::read_dir(dir.path()).unwrap().next().is_none(), "--no-certificate wrote a file");
+}
+
+#[test]
+fn the_certificate_is_the_same_for_any_number_of_threads() {
+    let one = tempfile::tempdir().unwrap();
+    let two = tempfile::tempdir().unwrap();
+    assert_eq!(example(one.path(), &["--jobs", "1"]).status.code(), Some(0));
+    assert_eq!(example(two.path(), &["--jobs", "2"]).status.code(), Some(0));
+    let a = std::fs::read(one.path().join("puck_0.7_11_31.json")).unwrap();
+    let b = std::fs::read(two.path().join("puck_0.7_11_31.json")).unwrap();
+    assert!(a == b, "certificates differ between --jobs 1 and --jobs 2");
+}
+
+#[test]
+fn the_papers_u_star_is_refuted() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = example(dir.path(), &["--u-star", "paper"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    let out = stdout(&o);
+    let line = out.lines().find(|l| l.starts_with("fixed-point")).unwrap();
+    assert!(line.contains("FAILED") && line.contains("refuted"), "{line}");
+    let c = certificate(dir.path());
+    assert_eq!(c["claims"][0]["status"], "failed");
+    assert!(!c["claims"][0]["refuted_components"].as_array().unwrap().is_empty());
+}
+
+#[test]
+fn a_spectrum_outside_the_disk_fails_and_is_refuted() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = example(dir.path(), &["--poles", "0.2,0.3,0.4,1.5"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    let out = stdout(&o);
+    let line = out.lines().find(|l| l.starts_with("spectrum")).unwrap();
+    assert!(line.contains("FAILED") && line.contains("refuted"), "{line}");
+    assert!(out.lines().any(|l| l.starts_with("containment") && l.contains("FAILED")));
+    let c = certificate(dir.path());
+    assert_eq!(c["claims"][3]["status"], "failed");
+    assert!(c["claims"][3]["rho_bar"].as_f64().unwrap() > 1.0);
+    assert_eq!(c["claims"][3]["refutation"]["t"], 1.0);
+}
+
+#[test]
+fn controllability_is_certified_over_a_parameter_box() {
+    let o = run(&[
+        "--alpha-range", "0.05,0.95", "--x-range", "5,20", "--apex-range", "10,40",
+        "--no-certificate", "--format", "json", "--max-boxes", "2048", "--bisection-steps", "0",
+    ]);
+    let s: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(s["controllable"], true, "{}", stdout(&o));
+}
+
+#[test]
+fn bad_input_is_rejected_with_one_line_and_nothing_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let cases: [&[&str]; 12] = [
+        &["--alpha", "1.2"],
+        &["--alpha", "0"],
+        &["--alpha", "NaN"],
+        &["--apex", "0"],
+        &["--apex", "-3"],
+        &["--x", "inf"],
+        &["--poles", "0.1,0.2"],
+        &["--poles", "0.1,x,0.3,0.4"],
+        &["--poles", "0.3,0.3,0.3,0.1"],
+        &["--alpha-range", "0.9,0.1"],
+        &["--plane", "1,2,3"],
+        &["--gravity", "-9.81"],
+    ];
+    for args in cases {
+        let mut all = vec!["--out", d];
+        all.extend_from_slice(args);
+        let o = run(&all);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stdout(&o));
+        let err = stderr(&o);
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.starts_with("impactcert: --"), "{args:?}: {err}");
+    }
+    assert!(std::fs::read_dir(dir.path()).unwrap().next().is_none());
+}
+
+#[test]
+fn the_sweep_writes_a_table_and_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = run(&[
+        "--sweep", "--sweep-ratios", "0.5,1", "--sweep-alphas", "0.7",
+        "--out", dir.path().to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let table = std::fs::read_to_string(dir.path().join("puck_sweep.csv")).unwrap();
+    assert_eq!(table.lines().count(), 3);
+    let png = std::fs::read(dir.path().join("puck_sweep.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let svg = std::fs::read_to_string(dir.path().join("puck_sweep.svg")).unwrap();
+    assert!(svg.starts_with("<svg"));
+    for line in table.lines().skip(1) {
+        let cols: Vec<&str> = line.split(',').collect();
+        let (default, best): (f64, f64) = (cols[2].parse().unwrap(), cols[3].parse().unwrap());
+        assert!(default > 0.0 && best >= default, "{line}");
+    }
+}
+
+#[test]
+fn help_explains_units_and_defaults() {
+    let o = run(&["--help"]);
+    let h = stdout(&o);
+    assert!(h.contains("normalized units g = 1"));
+    assert!(h.contains("[0, 2x*] × [−h/2, 3h/2]"));
+    assert!(h.contains("--sweep"));
+}
