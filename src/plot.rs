@@ -86,6 +86,17 @@ pub enum PointKind {
     Other,
 }
 
+/// One box of a cover as drawn.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoxShape {
+    /// Its polygon in sampled coordinates, clipped to the window.
+    pub polygon: Vec<Pt>,
+    /// Its leaf letter.
+    pub letter: u8,
+    /// Its rank (attraction `a` leaves, from the cover's `ranks`).
+    pub rank: Option<u32>,
+}
+
 /// A curve or closed outline.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Curve {
@@ -122,7 +133,9 @@ pub struct Scene {
     /// Display units of the axes.
     pub units: Units,
     /// Box polygons with their leaf letters, drawn in this order.
-    pub boxes: Vec<(Vec<Pt>, u8)>,
+    pub boxes: Vec<BoxShape>,
+    /// The largest rank of an `a` leaf drawn (0 if none has one).
+    pub max_rank: u32,
     /// Grid cells standing for boxes too small to see: (lower corner, upper corner, letter).
     pub cells: Vec<(Pt, Pt, u8)>,
     /// Region boundaries.
@@ -204,6 +217,7 @@ pub fn scene(
         window.include(p, 1.0);
     }
     let (boxes, cells) = cover_shapes(c, t, &window)?;
+    let max_rank = boxes.iter().filter_map(|b| b.rank).max().unwrap_or(0);
     let mut curves = vec![guard_curve(&window)];
     let units = Units {
         gravity: cert.display_units.gravity,
@@ -218,6 +232,7 @@ pub fn scene(
         window,
         units,
         boxes,
+        max_rank,
         cells,
         curves,
         orbits,
@@ -288,13 +303,24 @@ fn subtitle(t: &TileRecord) -> String {
     }
 }
 
-/// The covers' boxes as polygons (large ones) and grid cells (those too small to see).
+/// The value of a base-62 rank digit (`0-9A-Za-z`).
+fn rank_digit(d: u8) -> Option<u32> {
+    match d {
+        b'0'..=b'9' => Some(u32::from(d - b'0')),
+        b'A'..=b'Z' => Some(u32::from(d - b'A') + 10),
+        b'a'..=b'z' => Some(u32::from(d - b'a') + 36),
+        _ => None,
+    }
+}
+
+/// The covers' boxes as polygons (large ones) and grid cells (those too small to see). The k-th
+/// `a` leaf of a cover takes the k-th digit of its `ranks`, when there is one.
 #[allow(clippy::type_complexity)]
 fn cover_shapes(
     c: &ClaimRecord,
     t: &TileRecord,
     window: &Window,
-) -> Result<(Vec<(Vec<Pt>, u8)>, Vec<(Pt, Pt, u8)>), Error> {
+) -> Result<(Vec<BoxShape>, Vec<(Pt, Pt, u8)>), Error> {
     let mut grid = CellGrid::new(
         *window,
         PLOT_PIXELS[0] / CELL_PIXELS,
@@ -311,18 +337,28 @@ fn cover_shapes(
         let chart = chart_named(&cover.chart).ok_or_else(|| malformed("unknown chart"))?;
         let leaves = subdivision::leaves(record_box(&cover.root), &cover.tree)
             .ok_or_else(|| malformed("malformed tree code"))?;
+        let mut ranks = cover.ranks.as_deref().unwrap_or("").bytes();
         for (b, letter) in leaves {
-            let Some(poly) = chart_polygon(chart, &b, window) else {
+            let rank = if letter == b'a' {
+                ranks.next().and_then(rank_digit)
+            } else {
+                None
+            };
+            let Some(polygon) = chart_polygon(chart, &b, window) else {
                 continue;
             };
-            if grid.is_small(&poly) {
-                grid.mark(centroid(&poly), letter);
+            if grid.is_small(&polygon) {
+                grid.mark(centroid(&polygon), letter);
             } else {
-                boxes.push((poly, letter));
+                boxes.push(BoxShape {
+                    polygon,
+                    letter,
+                    rank,
+                });
             }
         }
     }
-    boxes.sort_by_key(|(_, letter)| geometry::priority(*letter));
+    boxes.sort_by_key(|b| geometry::priority(b.letter));
     Ok((boxes, grid.cells()))
 }
 
@@ -658,7 +694,10 @@ mod tests {
         let cert = certificate(vec![tile(None, "0bb", 2)], "energy-loss");
         let s = scene(&cert, 0, 0, Extras::default()).unwrap();
         assert_eq!(s.boxes.len(), 2);
-        assert!(s.boxes.iter().all(|(p, l)| *l == b'b' && p.len() >= 3));
+        assert!(s
+            .boxes
+            .iter()
+            .all(|b| b.letter == b'b' && b.polygon.len() >= 3 && b.rank.is_none()));
         assert!(s.curves.iter().any(|c| c.kind == CurveKind::Guard));
         assert!(s.curves.iter().any(|c| c.kind == CurveKind::EnergyCap));
         assert!(!s.curves.iter().any(|c| c.kind == CurveKind::KSet));
@@ -681,6 +720,22 @@ mod tests {
         let b = bounds(&k.pieces.concat());
         assert!((b[0][0] - 0.54).abs() < 1e-12 && (b[1][1] + 0.55).abs() < 1e-12);
         assert_eq!(s.orbits.len(), 1);
+    }
+
+    #[test]
+    fn attraction_leaves_take_their_ranks_in_order() {
+        let mut t = tile(None, "0a1ka", 3);
+        t.covers[0].ranks = Some("2Z".into());
+        let cert = certificate(vec![t], "attraction");
+        let s = scene(&cert, 0, 0, Extras::default()).unwrap();
+        let ranks: Vec<Option<u32>> = s.boxes.iter().map(|b| b.rank).collect();
+        assert!(
+            ranks.contains(&Some(2)) && ranks.contains(&Some(35)),
+            "{ranks:?}"
+        );
+        assert_eq!(s.max_rank, 35);
+        assert_eq!(rank_digit(b'z'), Some(61));
+        assert_eq!(rank_digit(b'-'), None);
     }
 
     #[test]

@@ -102,6 +102,19 @@ fn leaf_colour(letter: u8) -> RGBColor {
     }
 }
 
+/// The fill of an `a` leaf of `rank` (1 … `max`): from pale (rank 1, one return to 𝒦) to deep
+/// (the most returns).
+fn rank_colour(rank: u32, max: u32) -> RGBColor {
+    let t = if max > 1 {
+        f64::from(rank.saturating_sub(1)) / f64::from(max - 1)
+    } else {
+        0.0
+    };
+    let (pale, deep) = ([240.0, 240.0, 175.0], [150.0, 150.0, 30.0]);
+    let mix = |i: usize| (pale[i] + t.clamp(0.0, 1.0) * (deep[i] - pale[i])).round() as u8;
+    RGBColor(mix(0), mix(1), mix(2))
+}
+
 /// Fills for leaf letters this program does not know, chosen by the letter.
 const OTHER_LEAVES: [RGBColor; 4] = [
     RGBColor(190, 226, 220),
@@ -425,14 +438,17 @@ fn draw_boxes<DB: DrawingBackend>(
     scene: &Scene,
     to: &dyn Fn(&Pt) -> (f64, f64),
 ) -> Result<(), String> {
-    for (poly, letter) in &scene.boxes {
-        let pts: Vec<(f64, f64)> = poly.iter().map(to).collect();
-        let fill = leaf_colour(*letter);
+    for b in &scene.boxes {
+        let pts: Vec<(f64, f64)> = b.polygon.iter().map(to).collect();
+        let fill = match b.rank {
+            Some(rank) => rank_colour(rank, scene.max_rank),
+            None => leaf_colour(b.letter),
+        };
         chart
             .plotting_area()
             .draw(&Polygon::new(pts.clone(), fill.filled()))
             .map_err(err)?;
-        if let Some(edge) = box_edge(chart, &pts, *letter) {
+        if let Some(edge) = box_edge(chart, &pts, b.letter) {
             let mut outline = pts.clone();
             outline.push(pts[0]);
             chart
@@ -630,6 +646,7 @@ fn draw_region_labels<DB: DrawingBackend>(
 /// What a legend row shows before its text.
 enum Sample {
     Swatch(RGBColor, bool),
+    Ramp(RGBColor, RGBColor),
     Line(RGBColor, u32, bool),
     Marker(PointKind),
     Arrow(RGBColor),
@@ -643,12 +660,12 @@ fn legend_rows(scene: &Scene) -> Vec<(Sample, String)> {
         rows.push((Sample::None, "Boxes, by how each was proved".to_string()));
     }
     let present =
-        |l: u8| scene.boxes.iter().any(|(_, x)| *x == l) || scene.cells.iter().any(|c| c.2 == l);
+        |l: u8| scene.boxes.iter().any(|b| b.letter == l) || scene.cells.iter().any(|c| c.2 == l);
     let mut letters: Vec<u8> = LEAF_ORDER.into_iter().filter(|&l| present(l)).collect();
     let mut others: Vec<u8> = scene
         .boxes
         .iter()
-        .map(|b| b.1)
+        .map(|b| b.letter)
         .chain(scene.cells.iter().map(|c| c.2))
         .filter(|l| !LEAF_ORDER.contains(l))
         .collect();
@@ -658,6 +675,13 @@ fn legend_rows(scene: &Scene) -> Vec<(Sample, String)> {
     for l in letters {
         let failed = matches!(l, b'x' | b'r');
         rows.push((Sample::Swatch(leaf_colour(l), failed), leaf_meaning(l)));
+        if l == b'a' && scene.max_rank > 1 {
+            let shades = [1, scene.max_rank].map(|r| rank_colour(r, scene.max_rank));
+            rows.push((
+                Sample::Ramp(shades[0], shades[1]),
+                format!("  shade: rank 1 (pale) … {} (deep)", scene.max_rank),
+            ));
+        }
     }
     if !scene.cells.is_empty() {
         rows.push((
@@ -744,6 +768,16 @@ fn draw_sample<DB: DrawingBackend>(
             };
             area.draw(&Rectangle::new(r, edge)).map_err(err)
         }
+        Sample::Ramp(from, to) => {
+            for i in 0..6 {
+                let t = f64::from(i) / 5.0;
+                let mix = |a: u8, b: u8| (f64::from(a) + t * (f64::from(b) - f64::from(a))) as u8;
+                let c = RGBColor(mix(from.0, to.0), mix(from.1, to.1), mix(from.2, to.2));
+                let r = [(x + 5 * i, y - 8), (x + 5 * i + 5, y + 8)];
+                area.draw(&Rectangle::new(r, c.filled())).map_err(err)?;
+            }
+            Ok(())
+        }
         Sample::Line(c, width, dashed) => {
             let pts = vec![(x, y), (x + 30, y)];
             if dashed {
@@ -796,7 +830,12 @@ mod tests {
             subtitle: "s".into(),
             window,
             units: crate::units::Units::default(),
-            boxes: vec![(vec![[0.0, -1.0], [1.0, -1.0], [1.0, 0.0]], b'b')],
+            boxes: vec![super::super::BoxShape {
+                polygon: vec![[0.0, -1.0], [1.0, -1.0], [1.0, 0.0]],
+                letter: b'a',
+                rank: Some(2),
+            }],
+            max_rank: 3,
             cells: vec![([0.5, -2.0], [0.51, -1.99], b'x')],
             curves: vec![Curve {
                 label: "∂β2".into(),
