@@ -688,10 +688,33 @@ fn plot_extras(cert: &Certificate, sel: Selection) -> Extras {
     extras
 }
 
+/// The model this program inspects.
+const MODEL: &str = "relaxation-oscillator";
+
+/// Reads the certificate; a certificate of another model (e.g. `puck`) is named as such.
+fn read_certificate(path: &std::path::Path) -> Result<Certificate, Error> {
+    let other_model = || -> Option<String> {
+        let doc: Value = serde_json::from_slice(&std::fs::read(path).ok()?).ok()?;
+        let name = doc.get("model")?.get("name")?.as_str()?;
+        (name != MODEL).then(|| name.to_string())
+    };
+    let result = Certificate::read(path);
+    if matches!(result, Err(Error::Io { .. })) {
+        return result;
+    }
+    match other_model() {
+        Some(name) => Err(Error::Certificate {
+            path: path.to_path_buf(),
+            message: format!("a {name} certificate: inspect reads {MODEL} certificates"),
+        }),
+        None => result,
+    }
+}
+
 /// Runs `inspect`: exit 0 if every claim is certified, 1 otherwise.
 pub fn run(args: &InspectArgs) -> Result<i32, Error> {
     let format = args.plot.as_deref().map(ImageFormat::of).transpose()?;
-    let cert = Certificate::read(&args.certificate)?;
+    let cert = read_certificate(&args.certificate)?;
     let sel = select(&cert, args.claim.as_deref(), args.alpha)?;
     if let (Some(path), Some(_)) = (&args.plot, format) {
         let scene = plot::scene(&cert, sel.claim, sel.tile, plot_extras(&cert, sel))?;

@@ -19,7 +19,7 @@ mod render;
 
 pub use geometry::{
     bounds, chart_named, chart_polygon, clip_polygon, clip_polyline, clip_segment, to_sampled,
-    CellGrid, Pt, Window,
+    Cell, CellGrid, Pt, Window,
 };
 
 use crate::certificate::{record_box, Certificate, ClaimRecord, Status, TileRecord};
@@ -137,7 +137,7 @@ pub struct Scene {
     /// The largest rank of an `a` leaf drawn (0 if none has one).
     pub max_rank: u32,
     /// Grid cells standing for boxes too small to see: (lower corner, upper corner, letter).
-    pub cells: Vec<(Pt, Pt, u8)>,
+    pub cells: Vec<Cell>,
     /// Region boundaries.
     pub curves: Vec<Curve>,
     /// Orbits.
@@ -199,8 +199,14 @@ pub fn scene(
     tile: usize,
     extras: Extras,
 ) -> Result<Scene, Error> {
-    let c = &cert.claims[claim];
-    let t = &c.tiles[tile];
+    let c = cert
+        .claims
+        .get(claim)
+        .ok_or_else(|| Error::input(format!("the certificate has no claim number {claim}")))?;
+    let t = c
+        .tiles
+        .get(tile)
+        .ok_or_else(|| Error::input(format!("claim {} has no tile number {tile}", c.name)))?;
     let [lo, hi] = t.alpha;
     let mut window = Window::for_energy_cap(model::energy_cap(hi));
     let mut points = fixed_points(lo, hi);
@@ -219,10 +225,8 @@ pub fn scene(
     let (boxes, cells) = cover_shapes(c, t, &window)?;
     let max_rank = boxes.iter().filter_map(|b| b.rank).max().unwrap_or(0);
     let mut curves = vec![guard_curve(&window)];
-    let units = Units {
-        gravity: cert.display_units.gravity,
-        table_speed: cert.display_units.table_speed,
-    };
+    let units =
+        Units::new(cert.display_units.gravity, cert.display_units.table_speed).unwrap_or_default();
     curves.extend(energy_cap_curves(lo, hi, &window, &units));
     curves.extend(k_set_curves(cert, t, &window, &units));
     points.retain(|p| window.contains(p.at));
@@ -315,12 +319,11 @@ fn rank_digit(d: u8) -> Option<u32> {
 
 /// The covers' boxes as polygons (large ones) and grid cells (those too small to see). The k-th
 /// `a` leaf of a cover takes the k-th digit of its `ranks`, when there is one.
-#[allow(clippy::type_complexity)]
 fn cover_shapes(
     c: &ClaimRecord,
     t: &TileRecord,
     window: &Window,
-) -> Result<(Vec<BoxShape>, Vec<(Pt, Pt, u8)>), Error> {
+) -> Result<(Vec<BoxShape>, Vec<Cell>), Error> {
     let mut grid = CellGrid::new(
         *window,
         PLOT_PIXELS[0] / CELL_PIXELS,
@@ -736,6 +739,20 @@ mod tests {
         assert_eq!(s.max_rank, 35);
         assert_eq!(rank_digit(b'z'), Some(61));
         assert_eq!(rank_digit(b'-'), None);
+    }
+
+    #[test]
+    fn odd_numbers_in_a_certificate_draw_without_panicking() {
+        let mut t = tile(None, "b", 1);
+        t.alpha = [f64::NAN, 1.0];
+        let mut cert = certificate(vec![t], "energy-loss");
+        cert.display_units.gravity = -1.0;
+        let s = scene(&cert, 0, 0, Extras::default()).unwrap();
+        assert!(s.units.is_normalized());
+        assert!(render::render(&s, ImageFormat::Svg).is_ok());
+        assert!(render::render(&s, ImageFormat::Png).is_ok());
+        assert!(scene(&cert, 0, 1, Extras::default()).is_err());
+        assert!(scene(&cert, 1, 0, Extras::default()).is_err());
     }
 
     #[test]

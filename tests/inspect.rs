@@ -337,12 +337,30 @@ fn a_missing_or_garbage_certificate_is_rejected() {
         ("empty.json", b""),
         ("other.json", br#"{"format_version": 1}"#),
         ("v9.json", br#"{"format_version": 9}"#),
+        (
+            "puck.json",
+            br#"{"format_version": 1, "model": {"name": "puck"}}"#,
+        ),
     ] {
         let cert = dir.join(name);
         std::fs::write(&cert, bytes).unwrap();
         let o = impactcert(&["inspect", path(&cert), "--plot", path(&pic)]);
         assert_rejected(&o, &pic);
     }
+}
+
+#[test]
+fn a_certificate_of_another_model_is_named() {
+    let dir = scratch("other-model");
+    let cert = dir.join("puck.json");
+    std::fs::write(
+        &cert,
+        br#"{"format_version": 1, "model": {"name": "puck"}}"#,
+    )
+    .unwrap();
+    let o = impactcert(&["inspect", path(&cert)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("a puck certificate"), "{}", stderr(&o));
 }
 
 #[test]

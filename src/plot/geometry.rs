@@ -167,6 +167,9 @@ fn crossing(p: Pt, q: Pt, d: usize, bound: f64) -> Pt {
 
 /// Liang–Barsky clipping of the segment p–q to the window.
 pub fn clip_segment(p: Pt, q: Pt, w: &Window) -> Option<(Pt, Pt)> {
+    if !p.iter().chain(q.iter()).all(|x| x.is_finite()) {
+        return None;
+    }
     let (mut t0, mut t1) = (0.0f64, 1.0f64);
     let d = [q[0] - p[0], q[1] - p[1]];
     for dim in 0..2 {
@@ -231,6 +234,9 @@ pub fn bounds(points: &[Pt]) -> [[f64; 2]; 2] {
     b
 }
 
+/// A grid cell: lower corner, upper corner, and the leaf letter it shows.
+pub type Cell = (Pt, Pt, u8);
+
 /// Boxes too small to see, merged into the cells of a regular grid over the window: each cell
 /// keeps the most important leaf letter that fell into it (`priority`).
 #[derive(Clone, Debug)]
@@ -281,7 +287,7 @@ impl CellGrid {
 
     /// The marked cells as (lower corner, upper corner, letter), sorted by priority then
     /// position (so the drawing is the same on every run).
-    pub fn cells(&self) -> Vec<(Pt, Pt, u8)> {
+    pub fn cells(&self) -> Vec<Cell> {
         let c = self.cell_size();
         let mut v: Vec<_> = self
             .marks
@@ -422,6 +428,7 @@ mod tests {
         let (a, b) = clip_segment([-1.0, 0.5], [2.0, 0.5], &w).unwrap();
         assert!(close(a, [0.0, 0.5]) && close(b, [1.0, 0.5]));
         assert!(clip_segment([-1.0, 2.0], [2.0, 2.0], &w).is_none());
+        assert!(clip_segment([f64::NAN, 0.5], [0.5, 0.5], &w).is_none());
     }
 
     #[test]
