@@ -145,7 +145,7 @@ pub struct InspectArgs {
     #[arg(long, value_name = "NAME")]
     pub claim: Option<String>,
 
-    /// Select the selected claim's tile that contains this restitution coefficient.
+    /// Select the tile (of the selected claim) whose α range contains A.
     #[arg(long, value_name = "A")]
     pub alpha: Option<f64>,
 
