@@ -9,7 +9,11 @@ const BIN: &str = env!("CARGO_BIN_EXE_impactcert");
 const FAST: [&str; 4] = ["--max-boxes", "4096", "--bisection-steps", "2"];
 
 fn run(args: &[&str]) -> Output {
-    Command::new(BIN).arg("puck").args(args).output().expect("the binary runs")
+    Command::new(BIN)
+        .arg("puck")
+        .args(args)
+        .output()
+        .expect("the binary runs")
 }
 
 fn stdout(o: &Output) -> String {
@@ -22,9 +26,18 @@ fn stderr(o: &Output) -> String {
 
 fn example(dir: &Path, extra: &[&str]) -> Output {
     let mut args = vec![
-        "--alpha", "0.7", "--x", "11", "--apex", "31", "--poles", "0.2,0.3,0.4,0.5",
-        "--out", dir.to_str().unwrap(),
+        "--alpha",
+        "0.7",
+        "--x",
+        "11",
+        "--apex",
+        "31",
+        "--out",
+        dir.to_str().unwrap(),
     ];
+    if !extra.contains(&"--poles") {
+        args.extend_from_slice(&["--poles", "0.2,0.3,0.4,0.5"]);
+    }
     args.extend_from_slice(&FAST);
     args.extend_from_slice(extra);
     run(&args)
@@ -48,7 +61,10 @@ fn the_example_is_certified_and_summarized_in_json() {
     assert!(s["radius"].as_f64().unwrap() > 0.0);
     let certified = s["zdot_halfwidth_percent"].as_f64().unwrap();
     let outer = s["outer_estimate_percent"].as_f64().unwrap();
-    assert!(certified > 0.0 && certified <= outer, "{certified} vs {outer}");
+    assert!(
+        certified > 0.0 && certified <= outer,
+        "{certified} vs {outer}"
+    );
     let kappa = s["condition_number"].as_array().unwrap();
     assert!(kappa[0].as_f64().unwrap() > 1000.0);
     let c = certificate(dir.path());
@@ -60,14 +76,30 @@ fn the_example_is_certified_and_summarized_in_json() {
         .iter()
         .map(|c| c["name"].as_str().unwrap())
         .collect();
-    assert_eq!(names, ["fixed-point", "jacobians", "controllability", "spectrum", "containment"]);
+    assert_eq!(
+        names,
+        [
+            "fixed-point",
+            "jacobians",
+            "controllability",
+            "spectrum",
+            "containment"
+        ]
+    );
     for claim in c["claims"].as_array().unwrap() {
         assert_eq!(claim["status"], "certified", "{}", claim["name"]);
     }
     // The paper's A₁₂ is listed as a discrepancy.
     let d = &c["claims"][1]["paper_discrepancies"];
     assert_eq!(d.as_array().unwrap().len(), 1);
-    assert_eq!((d[0]["matrix"].as_str(), d[0]["row"].as_u64(), d[0]["col"].as_u64()), (Some("A"), Some(1), Some(2)));
+    assert_eq!(
+        (
+            d[0]["matrix"].as_str(),
+            d[0]["row"].as_u64(),
+            d[0]["col"].as_u64()
+        ),
+        (Some("A"), Some(1), Some(2))
+    );
     // The containment tree decodes and its leaves cover the root.
     let ct = &c["claims"][4];
     let r = ct["r"].as_f64().unwrap();
@@ -83,11 +115,21 @@ fn the_text_report_names_every_claim() {
     let o = example(dir.path(), &["--no-certificate"]);
     assert_eq!(o.status.code(), Some(0));
     let out = stdout(&o);
-    for name in ["fixed-point", "jacobians", "controllability", "spectrum", "containment", "outer estimate"] {
+    for name in [
+        "fixed-point",
+        "jacobians",
+        "controllability",
+        "spectrum",
+        "containment",
+        "outer estimate",
+    ] {
         assert!(out.contains(name), "{name} missing in\n{out}");
     }
     assert!(out.contains("A12"));
-    assert!(std::fs::read_dir(dir.path()).unwrap().next().is_none(), "--no-certificate wrote a file");
+    assert!(
+        std::fs::read_dir(dir.path()).unwrap().next().is_none(),
+        "--no-certificate wrote a file"
+    );
 }
 
 #[test]
@@ -108,10 +150,16 @@ fn the_papers_u_star_is_refuted() {
     assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
     let out = stdout(&o);
     let line = out.lines().find(|l| l.starts_with("fixed-point")).unwrap();
-    assert!(line.contains("FAILED") && line.contains("refuted"), "{line}");
+    assert!(
+        line.contains("FAILED") && line.contains("refuted"),
+        "{line}"
+    );
     let c = certificate(dir.path());
     assert_eq!(c["claims"][0]["status"], "failed");
-    assert!(!c["claims"][0]["refuted_components"].as_array().unwrap().is_empty());
+    assert!(!c["claims"][0]["refuted_components"]
+        .as_array()
+        .unwrap()
+        .is_empty());
 }
 
 #[test]
@@ -121,8 +169,13 @@ fn a_spectrum_outside_the_disk_fails_and_is_refuted() {
     assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
     let out = stdout(&o);
     let line = out.lines().find(|l| l.starts_with("spectrum")).unwrap();
-    assert!(line.contains("FAILED") && line.contains("refuted"), "{line}");
-    assert!(out.lines().any(|l| l.starts_with("containment") && l.contains("FAILED")));
+    assert!(
+        line.contains("FAILED") && line.contains("refuted"),
+        "{line}"
+    );
+    assert!(out
+        .lines()
+        .any(|l| l.starts_with("containment") && l.contains("FAILED")));
     let c = certificate(dir.path());
     assert_eq!(c["claims"][3]["status"], "failed");
     assert!(c["claims"][3]["rho_bar"].as_f64().unwrap() > 1.0);
@@ -132,8 +185,19 @@ fn a_spectrum_outside_the_disk_fails_and_is_refuted() {
 #[test]
 fn controllability_is_certified_over_a_parameter_box() {
     let o = run(&[
-        "--alpha-range", "0.05,0.95", "--x-range", "5,20", "--apex-range", "10,40",
-        "--no-certificate", "--format", "json", "--max-boxes", "2048", "--bisection-steps", "0",
+        "--alpha-range",
+        "0.05,0.95",
+        "--x-range",
+        "5,20",
+        "--apex-range",
+        "10,40",
+        "--no-certificate",
+        "--format",
+        "json",
+        "--max-boxes",
+        "2048",
+        "--bisection-steps",
+        "0",
     ]);
     let s: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(s["controllable"], true, "{}", stdout(&o));
@@ -173,8 +237,13 @@ fn bad_input_is_rejected_with_one_line_and_nothing_written() {
 fn the_sweep_writes_a_table_and_plots() {
     let dir = tempfile::tempdir().unwrap();
     let o = run(&[
-        "--sweep", "--sweep-ratios", "0.5,1", "--sweep-alphas", "0.7",
-        "--out", dir.path().to_str().unwrap(),
+        "--sweep",
+        "--sweep-ratios",
+        "0.5,1",
+        "--sweep-alphas",
+        "0.7",
+        "--out",
+        dir.path().to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let table = std::fs::read_to_string(dir.path().join("puck_sweep.csv")).unwrap();

@@ -156,7 +156,12 @@ pub struct Analysis {
 /// length 2h and the speed √(2h) (so the shape of S_r does not depend on the units).
 pub fn q_matrix(h: f64) -> Matrix4<f64> {
     let l = 2.0 * h;
-    Matrix4::from_diagonal(&nalgebra::Vector4::new(1.0 / (l * l), 1.0 / (l * l), 1.0 / l, 1.0 / l))
+    Matrix4::from_diagonal(&nalgebra::Vector4::new(
+        1.0 / (l * l),
+        1.0 / (l * l),
+        1.0 / l,
+        1.0 / l,
+    ))
 }
 
 /// Runs the analysis.
@@ -207,7 +212,8 @@ pub fn analyse(t: Task, s: &Settings, progress: &crate::prover::Progress) -> Ana
         let k: [[f64; 4]; 2] = std::array::from_fn(|i| std::array::from_fn(|j| pl.k[(i, j)]));
         let ki = super::imatrix::from_f64(&k);
         let bk = super::imatrix::mul(&lin.b, &ki);
-        let a_cl: [[I; 4]; 4] = std::array::from_fn(|i| std::array::from_fn(|j| lin.a[i][j] + bk[i][j]));
+        let a_cl: [[I; 4]; 4] =
+            std::array::from_fn(|i| std::array::from_fn(|j| lin.a[i][j] + bk[i][j]));
         Spectrum {
             k,
             eigenvector_condition: pl.eigenvector_condition,
@@ -220,37 +226,44 @@ pub fn analyse(t: Task, s: &Settings, progress: &crate::prover::Progress) -> Ana
     let w_star = task::w_star(x, h);
     let u_star = task::u_star(alpha, h, UStar::Derived);
     let zdot = -(2.0 * t.h).sqrt();
-    let containment = spectrum.as_ref().ok().filter(|sp| sp.certified()).and_then(|sp| {
-        let rho_est = sp.bound.as_ref().map_or(0.5, |b| b.rho);
-        let rho_p = (0.5 * (rho_est + 1.0)).min(s.lambda);
-        let acl = Matrix4::from_fn(|i, j| sp.a_cl[i][j].mid());
-        let pm = lyapunov::solve_stein(&(acl / rho_p), &q_matrix(t.h))?;
-        let lm = pm.cholesky()?.l();
-        let p: [[f64; 4]; 4] = std::array::from_fn(|i| std::array::from_fn(|j| pm[(i, j)]));
-        let l: [[f64; 4]; 4] =
-            std::array::from_fn(|i| std::array::from_fn(|j| if j <= i { lm[(i, j)] } else { 0.0 }));
-        let setup = Setup {
-            alpha,
-            w_star,
-            u_star,
-            k: sp.k,
-            l,
-            lambda: s.lambda,
-            r: 0.0,
-            plane: s.plane,
-            max_depth: s.max_depth,
-        };
-        let r0 = 0.01 * zdot.abs() * l[3][3];
-        let search = radius::search(&setup, r0, s.bisection_steps, s.max_leaves, &|| progress.advance(0.0));
-        Some(Containment {
-            p,
-            l,
-            lambda: s.lambda,
-            rho_p,
-            search,
-            setup,
-        })
-    });
+    let containment = spectrum
+        .as_ref()
+        .ok()
+        .filter(|sp| sp.certified())
+        .and_then(|sp| {
+            let rho_est = sp.bound.as_ref().map_or(0.5, |b| b.rho);
+            let rho_p = (0.5 * (rho_est + 1.0)).min(s.lambda);
+            let acl = Matrix4::from_fn(|i, j| sp.a_cl[i][j].mid());
+            let pm = lyapunov::solve_stein(&(acl / rho_p), &q_matrix(t.h))?;
+            let lm = pm.cholesky()?.l();
+            let p: [[f64; 4]; 4] = std::array::from_fn(|i| std::array::from_fn(|j| pm[(i, j)]));
+            let l: [[f64; 4]; 4] = std::array::from_fn(|i| {
+                std::array::from_fn(|j| if j <= i { lm[(i, j)] } else { 0.0 })
+            });
+            let setup = Setup {
+                alpha,
+                w_star,
+                u_star,
+                k: sp.k,
+                l,
+                lambda: s.lambda,
+                r: 0.0,
+                plane: s.plane,
+                max_depth: s.max_depth,
+            };
+            let r0 = 0.01 * zdot.abs() * l[3][3];
+            let search = radius::search(&setup, r0, s.bisection_steps, s.max_leaves, &|| {
+                progress.advance(0.0)
+            });
+            Some(Containment {
+                p,
+                l,
+                lambda: s.lambda,
+                rho_p,
+                search,
+                setup,
+            })
+        });
     let outer = match (&spectrum, s.outer) {
         (Ok(sp), true) => {
             let l = Loop {

@@ -24,7 +24,11 @@ pub fn ivj(x: I) -> Value {
 }
 
 fn imat<const R: usize, const C: usize>(m: &[[I; C]; R]) -> Value {
-    Value::Array(m.iter().map(|r| Value::Array(r.iter().map(|&x| ivj(x)).collect())).collect())
+    Value::Array(
+        m.iter()
+            .map(|r| Value::Array(r.iter().map(|&x| ivj(x)).collect()))
+            .collect(),
+    )
 }
 
 fn status(ok: bool) -> &'static str {
@@ -40,7 +44,11 @@ fn violation(v: &Violation) -> Value {
 }
 
 fn boxj<const N: usize>(b: &BoxN<N>) -> Value {
-    Value::Array((0..N).map(|d| json!([ExtF64(b.lo[d]), ExtF64(b.hi[d])])).collect())
+    Value::Array(
+        (0..N)
+            .map(|d| json!([ExtF64(b.lo[d]), ExtF64(b.hi[d])]))
+            .collect(),
+    )
 }
 
 /// The claim names, in certificate order.

@@ -30,24 +30,52 @@ pub enum UStarArg {
 #[derive(Debug, Args)]
 pub struct PuckArgs {
     /// Restitution coefficient α, 0 < α < 1.
-    #[arg(long, value_name = "A", default_value_t = 0.7)]
+    #[arg(
+        long,
+        value_name = "A",
+        default_value_t = 0.7,
+        allow_negative_numbers = true
+    )]
     pub alpha: f64,
 
     /// Abscissa x* > 0 of the impact point (distance from the bar's pivot along the impact
     /// line z = 0).
-    #[arg(long, value_name = "X", default_value_t = 11.0)]
+    #[arg(
+        long,
+        value_name = "X",
+        default_value_t = 11.0,
+        allow_negative_numbers = true
+    )]
     pub x: f64,
 
     /// Apex height h > 0 of the vertical one-juggle above the impact point (ż*² = 2gh).
-    #[arg(long, value_name = "H", default_value_t = 31.0)]
+    #[arg(
+        long,
+        value_name = "H",
+        default_value_t = 31.0,
+        allow_negative_numbers = true
+    )]
     pub apex: f64,
 
     /// The four real closed-loop poles of A + B K_Λ, comma separated (each used at most twice).
-    #[arg(long, value_name = "L1,L2,L3,L4", default_value = "0.2,0.3,0.4,0.5", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "L1,L2,L3,L4",
+        default_value = "0.2,0.3,0.4,0.5",
+        allow_hyphen_values = true
+    )]
     pub poles: String,
 
-    /// Gravity g of the length and time units of the input (the proof is in g = 1).
-    #[arg(long, value_name = "G", default_value_t = 1.0)]
+    /// Gravity g in the length unit of the input per time unit² (default 1). g scales out
+    /// (proofs/puck.md §2): every claim is proved in normalized units g = 1 with the same
+    /// length unit; velocities and times are shown in them (times √g for velocities in your
+    /// units, divided by √g for times).
+    #[arg(
+        long,
+        value_name = "G",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
     pub gravity: f64,
 
     /// The juggling plane XLO,XHI,ZLO,ZHI (length units). Default: [0, 2x*] × [−h/2, 3h/2].
@@ -56,19 +84,24 @@ pub struct PuckArgs {
 
     /// Range LO,HI of α for the controllability claim over a parameter box (with --x-range and
     /// --apex-range; a missing range is the point value).
-    #[arg(long, value_name = "LO,HI")]
+    #[arg(long, value_name = "LO,HI", allow_hyphen_values = true)]
     pub alpha_range: Option<String>,
 
     /// Range LO,HI of x* for the controllability claim over a parameter box.
-    #[arg(long, value_name = "LO,HI")]
+    #[arg(long, value_name = "LO,HI", allow_hyphen_values = true)]
     pub x_range: Option<String>,
 
     /// Range LO,HI of the apex height h for the controllability claim over a parameter box.
-    #[arg(long, value_name = "LO,HI")]
+    #[arg(long, value_name = "LO,HI", allow_hyphen_values = true)]
     pub apex_range: Option<String>,
 
     /// Contraction factor λ < 1 that S_r must be proved to contract by.
-    #[arg(long, value_name = "L", default_value_t = 0.99)]
+    #[arg(
+        long,
+        value_name = "L",
+        default_value_t = 0.99,
+        allow_negative_numbers = true
+    )]
     pub lambda: f64,
 
     /// Which u* the fixed-point claim certifies (the other claims always use the derived one).
@@ -126,7 +159,9 @@ pub fn parse_list(flag: &str, s: &str) -> Result<Vec<f64>, Error> {
         .map(|p| {
             let p = p.trim();
             let x: f64 = p.parse().map_err(|_| {
-                Error::input(format!("{flag}: '{p}' is not a number (expected a comma-separated list)"))
+                Error::input(format!(
+                    "{flag}: '{p}' is not a number (expected a comma-separated list)"
+                ))
             })?;
             if x.is_finite() {
                 Ok(x)
@@ -141,7 +176,9 @@ fn parse_range(flag: &str, s: &str) -> Result<[f64; 2], Error> {
     let v = parse_list(flag, s)?;
     match v[..] {
         [lo, hi] if lo <= hi => Ok([lo, hi]),
-        [lo, hi] => Err(Error::input(format!("{flag}: LO = {lo} is greater than HI = {hi}"))),
+        [lo, hi] => Err(Error::input(format!(
+            "{flag}: LO = {lo} is greater than HI = {hi}"
+        ))),
         _ => Err(Error::input(format!("{flag}: expected LO,HI, got '{s}'"))),
     }
 }
@@ -150,7 +187,9 @@ fn check_alpha(flag: &str, a: f64) -> Result<(), Error> {
     if a > 0.0 && a < 1.0 {
         Ok(())
     } else {
-        Err(Error::input(format!("{flag}: α must satisfy 0 < α < 1, got {a}")))
+        Err(Error::input(format!(
+            "{flag}: α must satisfy 0 < α < 1, got {a}"
+        )))
     }
 }
 
@@ -158,7 +197,9 @@ fn check_positive(flag: &str, x: f64) -> Result<(), Error> {
     if x > 0.0 && x.is_finite() {
         Ok(())
     } else {
-        Err(Error::input(format!("{flag} must be a positive number, got {x}")))
+        Err(Error::input(format!(
+            "{flag} must be a positive number, got {x}"
+        )))
     }
 }
 
@@ -192,10 +233,13 @@ pub fn parse_request(a: &PuckArgs) -> Result<Request, Error> {
     check_positive("--apex", a.apex)?;
     check_positive("--gravity", a.gravity)?;
     let poles = parse_list("--poles", &a.poles)?;
-    let poles: [f64; 4] = poles
-        .try_into()
-        .map_err(|v: Vec<f64>| Error::input(format!("--poles: expected 4 real poles, got {}", v.len())))?;
-    if let Some(&p) = poles.iter().find(|&&p| poles.iter().filter(|&&q| q == p).count() > 2) {
+    let poles: [f64; 4] = poles.try_into().map_err(|v: Vec<f64>| {
+        Error::input(format!("--poles: expected 4 real poles, got {}", v.len()))
+    })?;
+    if let Some(&p) = poles
+        .iter()
+        .find(|&&p| poles.iter().filter(|&&q| q == p).count() > 2)
+    {
         return Err(Error::input(format!(
             "--poles: {p} is repeated more than twice (rank B = 2 allows at most two)"
         )));
@@ -205,7 +249,9 @@ pub fn parse_request(a: &PuckArgs) -> Result<Request, Error> {
         Some(s) => {
             let v = parse_list("--plane", s)?;
             let [x0, x1, z0, z1] = v[..] else {
-                return Err(Error::input(format!("--plane: expected XLO,XHI,ZLO,ZHI, got '{s}'")));
+                return Err(Error::input(format!(
+                    "--plane: expected XLO,XHI,ZLO,ZHI, got '{s}'"
+                )));
             };
             if !(x0 < x1 && z0 < z1) {
                 return Err(Error::input("--plane: need XLO < XHI and ZLO < ZHI"));
@@ -216,14 +262,23 @@ pub fn parse_request(a: &PuckArgs) -> Result<Request, Error> {
                     a.x, a.apex
                 )));
             }
-            Plane { x: [x0, x1], z: [z0, z1] }
+            Plane {
+                x: [x0, x1],
+                z: [z0, z1],
+            }
         }
     };
     if !(a.lambda > 0.0 && a.lambda < 1.0) {
-        return Err(Error::input(format!("--lambda must satisfy 0 < λ < 1, got {}", a.lambda)));
+        return Err(Error::input(format!(
+            "--lambda must satisfy 0 < λ < 1, got {}",
+            a.lambda
+        )));
     }
     if a.max_depth == 0 || a.max_depth > 64 {
-        return Err(Error::input(format!("--max-depth must be between 1 and 64, got {}", a.max_depth)));
+        return Err(Error::input(format!(
+            "--max-depth must be between 1 and 64, got {}",
+            a.max_depth
+        )));
     }
     if a.max_boxes == 0 {
         return Err(Error::input("--max-boxes must be at least 1"));
@@ -232,9 +287,21 @@ pub fn parse_request(a: &PuckArgs) -> Result<Request, Error> {
         return Err(Error::input("--jobs must be at least 1"));
     }
     let param_box = if a.alpha_range.is_some() || a.x_range.is_some() || a.apex_range.is_some() {
-        let ar = a.alpha_range.as_deref().map(|s| parse_range("--alpha-range", s)).transpose()?;
-        let xr = a.x_range.as_deref().map(|s| parse_range("--x-range", s)).transpose()?;
-        let hr = a.apex_range.as_deref().map(|s| parse_range("--apex-range", s)).transpose()?;
+        let ar = a
+            .alpha_range
+            .as_deref()
+            .map(|s| parse_range("--alpha-range", s))
+            .transpose()?;
+        let xr = a
+            .x_range
+            .as_deref()
+            .map(|s| parse_range("--x-range", s))
+            .transpose()?;
+        let hr = a
+            .apex_range
+            .as_deref()
+            .map(|s| parse_range("--apex-range", s))
+            .transpose()?;
         let ar = ar.unwrap_or([a.alpha; 2]);
         let xr = xr.unwrap_or([a.x; 2]);
         let hr = hr.unwrap_or([a.apex; 2]);
@@ -249,8 +316,15 @@ pub fn parse_request(a: &PuckArgs) -> Result<Request, Error> {
     } else {
         None
     };
-    let task = Task { alpha: a.alpha, x: a.x, h: a.apex };
-    let out = (!a.no_certificate).then(|| a.out.join(format!("puck_{}_{}_{}.json", a.alpha, a.x, a.apex)));
+    let task = Task {
+        alpha: a.alpha,
+        x: a.x,
+        h: a.apex,
+    };
+    let out = (!a.no_certificate).then(|| {
+        a.out
+            .join(format!("puck_{}_{}_{}.json", a.alpha, a.x, a.apex))
+    });
     Ok(Request {
         task,
         settings: Settings {
@@ -309,24 +383,44 @@ pub fn text(r: &Request, a: &Analysis, doc: &serde_json::Value) -> String {
         status(st(0)),
         fmt_iv(fp.u_star[0]),
         fmt_iv(fp.u_star[1]),
-        fp.residual.iter().map(|&x| fmt_iv(x)).collect::<Vec<_>>().join(" × "),
+        fp.residual
+            .iter()
+            .map(|&x| fmt_iv(x))
+            .collect::<Vec<_>>()
+            .join(" × "),
         if fp.refuted.is_empty() {
             String::new()
         } else {
-            format!(" — refuted: component(s) {:?} exclude 0", fp.refuted.iter().map(|i| i + 1).collect::<Vec<_>>())
+            format!(
+                " — refuted: component(s) {:?} exclude 0",
+                fp.refuted.iter().map(|i| i + 1).collect::<Vec<_>>()
+            )
         }
     );
     let d: Vec<String> = a
         .jacobian_discrepancies
         .iter()
-        .map(|d| format!("{}{}{}: AD {} vs paper {}", d.matrix, d.row, d.col, fmt_iv(d.ad), fmt_iv(d.paper)))
+        .map(|d| {
+            format!(
+                "{}{}{}: AD {} vs paper {}",
+                d.matrix,
+                d.row,
+                d.col,
+                fmt_iv(d.ad),
+                fmt_iv(d.paper)
+            )
+        })
         .collect();
     let _ = writeln!(
         s,
         "{:<16} {:<10} A, B by AD over intervals; paper differs in {}",
         "jacobians",
         status(st(1)),
-        if d.is_empty() { "no entry".into() } else { d.join("; ") }
+        if d.is_empty() {
+            "no entry".into()
+        } else {
+            d.join("; ")
+        }
     );
     let c = &a.controllability;
     let _ = writeln!(
@@ -363,7 +457,11 @@ pub fn text(r: &Request, a: &Analysis, doc: &serde_json::Value) -> String {
             );
         }
         Err(e) => {
-            let _ = writeln!(s, "{:<16} {:<10} pole placement failed: {e}", "spectrum", "FAILED");
+            let _ = writeln!(
+                s,
+                "{:<16} {:<10} pole placement failed: {e}",
+                "spectrum", "FAILED"
+            );
         }
     }
     match &a.containment {
@@ -381,21 +479,34 @@ pub fn text(r: &Request, a: &Analysis, doc: &serde_json::Value) -> String {
                     p.tree.as_ref().map_or(0, |t| t.leaves),
                     ct.zdot_halfwidth_percent(p.r, zd)
                 )),
-                ct.search.failed.as_ref().map_or("none".into(), |(r, f)| format!("{r:.6e} ({})", f.describe()))
+                ct.search
+                    .failed
+                    .as_ref()
+                    .map_or("none".into(), |(r, f)| format!(
+                        "{r:.6e} ({})",
+                        f.describe()
+                    ))
             );
         }
         None => {
-            let _ = writeln!(s, "{:<16} {:<10} not attempted: the spectrum is not certified inside the unit disk", "containment", "FAILED");
+            let _ = writeln!(
+                s,
+                "{:<16} {:<10} not attempted: the spectrum is not certified inside the unit disk",
+                "containment", "FAILED"
+            );
         }
     }
     let _ = writeln!(
         s,
         "outer estimate: {}",
-        a.outer.map_or("no failing ż perturbation found up to 100 %".into(), |(v, f)| format!(
-            "the orbit from w* + {:.4} % |ż*| e_ż fails ({}) — simulated, not a proof",
-            100.0 * v / zd,
-            f.as_str()
-        ))
+        a.outer.map_or(
+            "no failing ż perturbation found up to 100 %".into(),
+            |(v, f)| format!(
+                "the orbit from w* + {:.4} % |ż*| e_ż fails ({}) — simulated, not a proof",
+                100.0 * v / zd,
+                f.as_str()
+            )
+        )
     );
     if let Some(p) = &r.out {
         let _ = writeln!(s, "certificate: {}", p.display());
@@ -408,9 +519,16 @@ pub fn summary(r: &Request, a: &Analysis, doc: &serde_json::Value) -> serde_json
     let zd = (2.0 * a.task.h).sqrt();
     let claims: Vec<serde_json::Value> = doc["claims"]
         .as_array()
-        .map(|cs| cs.iter().map(|c| json!({"name": c["name"], "status": c["status"]})).collect())
+        .map(|cs| {
+            cs.iter()
+                .map(|c| json!({"name": c["name"], "status": c["status"]}))
+                .collect()
+        })
         .unwrap_or_default();
-    let cert = a.containment.as_ref().and_then(|c| c.search.certified.as_ref().map(|p| (c, p)));
+    let cert = a
+        .containment
+        .as_ref()
+        .and_then(|c| c.search.certified.as_ref().map(|p| (c, p)));
     json!({
         "model": "puck",
         "parameters": {"alpha": a.task.alpha, "x": a.task.x, "h": a.task.h, "gravity": r.gravity},
@@ -449,7 +567,9 @@ pub fn run(args: &PuckArgs) -> Result<i32, Error> {
     };
     if let Some((ratios, alphas)) = &sweep {
         if let Some(&q) = ratios.iter().find(|&&q| q <= 0.0) {
-            return Err(Error::input(format!("--sweep-ratios: x*/h must be positive, got {q}")));
+            return Err(Error::input(format!(
+                "--sweep-ratios: x*/h must be positive, got {q}"
+            )));
         }
         for &a in alphas {
             check_alpha("--sweep-alphas", a)?;
@@ -471,7 +591,14 @@ pub fn run(args: &PuckArgs) -> Result<i32, Error> {
     }
     match args.format {
         Format::Text => print!("{}", text(&req, &a, &doc)),
-        Format::Json => println!("{}", serde_json::to_string_pretty(&summary(&req, &a, &doc)).unwrap_or_default()),
+        Format::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&summary(&req, &a, &doc)).unwrap_or_default()
+        ),
     }
-    Ok(if super::certificate::all_certified(&doc) { 0 } else { 1 })
+    Ok(if super::certificate::all_certified(&doc) {
+        0
+    } else {
+        1
+    })
 }

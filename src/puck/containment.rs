@@ -97,7 +97,9 @@ pub fn transformed_jacobian(l: &[[f64; 4]; 4], j: &IMat<4, 4>) -> IMat<4, 4> {
             x[r][k] = s / pt(l[k][k]);
         }
     }
-    std::array::from_fn(|i| std::array::from_fn(|c| (i..4).fold(ZERO, |acc, k| acc + pt(l[k][i]) * x[k][c])))
+    std::array::from_fn(|i| {
+        std::array::from_fn(|c| (i..4).fold(ZERO, |acc, k| acc + pt(l[k][i]) * x[k][c]))
+    })
 }
 
 /// The closed-loop quantities over an offset box Y (or a point): the next state with its
@@ -167,14 +169,26 @@ pub fn check_box(s: &Setup, y: &[I; 4]) -> Option<Violation> {
     let pl = s.plane;
     let inside = |v: I, r: [f64; 2]| ok(v) && v.inf() >= r[0] && v.sup() <= r[1];
     if !inside(e.w[0], pl.x) {
-        return Some(violation("x in plane", e.w[0], crate::interval::iv(pl.x[0], pl.x[1])));
+        return Some(violation(
+            "x in plane",
+            e.w[0],
+            crate::interval::iv(pl.x[0], pl.x[1]),
+        ));
     }
     if !inside(e.w[1], pl.z) {
-        return Some(violation("z in plane", e.w[1], crate::interval::iv(pl.z[0], pl.z[1])));
+        return Some(violation(
+            "z in plane",
+            e.w[1],
+            crate::interval::iv(pl.z[0], pl.z[1]),
+        ));
     }
     let xn = e.next[0].v;
     if !inside(xn, pl.x) {
-        return Some(violation("next x in plane", xn, crate::interval::iv(pl.x[0], pl.x[1])));
+        return Some(violation(
+            "next x in plane",
+            xn,
+            crate::interval::iv(pl.x[0], pl.x[1]),
+        ));
     }
     let zn = e.next[1].v;
     if !(ok(zn) && zn.inf() >= pl.z[0]) {
@@ -187,7 +201,11 @@ pub fn check_box(s: &Setup, y: &[I; 4]) -> Option<Violation> {
     let j: IMat<4, 4> = std::array::from_fn(|i| std::array::from_fn(|k| e.next[i].d[k]));
     let m = contraction_matrix(&transformed_jacobian(&s.l, &j), s.lambda);
     if let Err((_, d)) = cholesky_pd(&m) {
-        return Some(violation("lambda^2 I - G^T G > 0 (Cholesky pivot)", d, ZERO));
+        return Some(violation(
+            "lambda^2 I - G^T G > 0 (Cholesky pivot)",
+            d,
+            ZERO,
+        ));
     }
     None
 }
@@ -229,7 +247,11 @@ pub fn check_set(s: &Setup) -> Vec<Violation> {
     let lower = (0..4).all(|i| (i + 1..4).all(|k| s.l[i][k] == 0.0));
     let diag = (0..4).all(|i| s.l[i][i] > 0.0 && s.l[i][i].is_finite());
     if !(lower && diag) {
-        out.push(violation("L lower triangular with positive diagonal", ZERO, ZERO));
+        out.push(violation(
+            "L lower triangular with positive diagonal",
+            ZERO,
+            ZERO,
+        ));
     }
     if !(s.lambda > 0.0 && s.lambda < 1.0) {
         out.push(violation("0 < lambda < 1", pt(s.lambda), pt(1.0)));
@@ -241,8 +263,12 @@ pub fn check_set(s: &Setup) -> Vec<Violation> {
     let res: [I; 4] = std::array::from_fn(|i| e.next[i].v - s.w_star[i]);
     let q = norm2(&to_eta(&s.l, &res));
     let bound = ((pt(1.0) - pt(s.lambda)) * pt(s.r)).sqr();
-    if !(q.sup() <= bound.inf()) {
-        out.push(violation("|f_g(w*) - w*|_P^2 <= ((1 - lambda) r)^2", q, bound));
+    if q.is_empty() || bound.is_empty() || q.sup() > bound.inf() {
+        out.push(violation(
+            "|f_g(w*) - w*|_P^2 <= ((1 - lambda) r)^2",
+            q,
+            bound,
+        ));
     }
     out
 }
@@ -276,9 +302,9 @@ pub fn root(r: f64) -> BoxN<4> {
 /// Proves the claim for radius `s.r`, under a leaf budget.
 pub fn prove_radius(s: &Setup, max_leaves: u64) -> RadiusProof {
     let set_failures = check_set(s);
-    let tree = set_failures.is_empty().then(|| {
-        tree::build(s, root(s.r), s.max_depth, max_leaves)
-    });
+    let tree = set_failures
+        .is_empty()
+        .then(|| tree::build(s, root(s.r), s.max_depth, max_leaves));
     RadiusProof {
         r: s.r,
         tree,
@@ -330,7 +356,8 @@ mod tests {
     #[test]
     fn the_transformed_jacobian_is_u_j_u_inverse() {
         let s = setup(1.0);
-        let j: IMat<4, 4> = std::array::from_fn(|i| std::array::from_fn(|k| pt((i * 4 + k) as f64 * 0.1 - 0.5)));
+        let j: IMat<4, 4> =
+            std::array::from_fn(|i| std::array::from_fn(|k| pt((i * 4 + k) as f64 * 0.1 - 0.5)));
         let g = transformed_jacobian(&s.l, &j);
         let u = nalgebra::Matrix4::from_fn(|i, k| s.l[k][i]);
         let jm = nalgebra::Matrix4::from_fn(|i, k| j[i][k].mid());

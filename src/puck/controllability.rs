@@ -12,13 +12,13 @@
 //! quotient gives λ_max(M) ≥ vᵀMv/vᵀv and λ_min(M) ≤ vᵀMv/vᵀv; an interval Cholesky
 //! factorization of t I − M (of M − t I) proves λ_max ≤ t (λ_min ≥ t).
 
-use super::imatrix::{self, cholesky_pd, IMat};
 use super::dual::Dual;
+use super::imatrix::{self, cholesky_pd, IMat};
 use super::jacobian::{scaled_abscissa, scaled_jacobians};
-use crate::real::Real;
 use super::task::{zdot_star, ParamBox};
 use super::tree::{self, BoxN, Decision, Test, TreeN};
 use crate::interval::{pt, I, ZERO};
+use crate::real::Real;
 use crate::subdivision::Violation;
 
 /// The controllability matrix C = [B, AB, A²B, A³B] (4 × 8), over any scalar.
@@ -179,7 +179,7 @@ fn rayleigh(m: &IMat<4, 4>, v: &[f64; 4]) -> I {
     let mut num = ZERO;
     for i in 0..4 {
         for j in 0..4 {
-            num = num + vi[i] * m[i][j] * vi[j];
+            num += vi[i] * m[i][j] * vi[j];
         }
     }
     let den = vi.iter().fold(ZERO, |acc, &x| acc + x.sqr());

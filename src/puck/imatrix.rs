@@ -46,11 +46,15 @@ pub fn transpose<const R: usize, const C: usize>(a: &IMat<R, C>) -> IMat<C, R> {
 }
 
 /// a + s·b.
-pub fn add_scaled<const R: usize, const C: usize>(a: &IMat<R, C>, s: I, b: &IMat<R, C>) -> IMat<R, C> {
+pub fn add_scaled<const R: usize, const C: usize>(
+    a: &IMat<R, C>,
+    s: I,
+    b: &IMat<R, C>,
+) -> IMat<R, C> {
     let mut out = *a;
     for (row, brow) in out.iter_mut().zip(b) {
         for (e, &be) in row.iter_mut().zip(brow) {
-            *e = *e + s * be;
+            *e += s * be;
         }
     }
     out
@@ -95,7 +99,7 @@ pub fn char_poly<const N: usize>(a: &IMat<N, N>) -> Vec<I> {
         c.push(ck);
         m = am;
         for (i, row) in m.iter_mut().enumerate() {
-            row[i] = row[i] + ck;
+            row[i] += ck;
         }
     }
     c
@@ -112,20 +116,14 @@ pub fn poly_eval(c: &[I], t: I) -> I {
 pub fn cholesky_pd<const N: usize>(m: &IMat<N, N>) -> Result<IMat<N, N>, (usize, I)> {
     let mut l = [[ZERO; N]; N];
     for j in 0..N {
-        let mut d = m[j][j];
-        for k in 0..j {
-            d = d - l[j][k].sqr();
-        }
+        let d = l[j][..j].iter().fold(m[j][j], |acc, x| acc - x.sqr());
         if d.is_empty() || d.inf() <= 0.0 {
             return Err((j, d));
         }
         let ljj = d.sqrt();
         l[j][j] = ljj;
         for i in j + 1..N {
-            let mut s = m[i][j];
-            for k in 0..j {
-                s = s - l[i][k] * l[j][k];
-            }
+            let s = (0..j).fold(m[i][j], |acc, k| acc - l[i][k] * l[j][k]);
             l[i][j] = s / ljj;
         }
     }

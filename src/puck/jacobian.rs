@@ -170,6 +170,7 @@ mod tests {
     use crate::puck::task::Task;
 
     #[test]
+    #[allow(clippy::needless_range_loop)]
     fn ad_matches_the_derived_closed_form() {
         let t = Task {
             alpha: 0.7,

@@ -20,8 +20,8 @@
 //! - [`cli`]: the `puck` command.
 
 pub mod analysis;
-pub mod cli;
 pub mod certificate;
+pub mod cli;
 pub mod containment;
 pub mod controllability;
 pub mod dual;

@@ -43,10 +43,7 @@ pub fn impact<T: Real>(w: &State<T>, u2: T, alpha: T) -> [T; 2] {
     let v_perp = c * zd - s * xd;
     let one = T::cst(1.0);
     let v_perp_after = -(alpha * v_perp) + (one + alpha) * u2;
-    [
-        c * v_par - s * v_perp_after,
-        s * v_par + c * v_perp_after,
-    ]
+    [c * v_par - s * v_perp_after, s * v_par + c * v_perp_after]
 }
 
 /// The normal velocity of the puck relative to the bar just before the impact, v⊥ − u₂; a

@@ -76,16 +76,15 @@ pub fn place(
         })
         .collect();
     let mut x = Matrix4::zeros();
-    for j in 0..4 {
+    for (j, basis) in bases.iter().enumerate() {
         let earlier = (0..j).filter(|&k| poles[k] == poles[j]).count();
-        x.set_column(j, &bases[j][earlier.min(1)]);
+        x.set_column(j, &basis[earlier.min(1)]);
     }
     for _sweep in 0..60 {
-        for j in 0..4 {
+        for (j, &[s0, s1]) in bases.iter().enumerate() {
             let mut others = x;
             others.set_column(j, &Vector4::zeros());
             let y = smallest_eigenvectors(others * others.transpose(), 1)[0];
-            let [s0, s1] = bases[j];
             let proj = s0 * s0.dot(&y) + s1 * s1.dot(&y);
             let n = proj.norm();
             if n > 1e-12 {
@@ -112,7 +111,11 @@ pub fn spectrum(m: &Matrix4<f64>) -> Vec<(f64, f64)> {
         .iter()
         .map(|c| (c.re, c.im))
         .collect();
-    ev.sort_by(|a, b| a.0.hypot(a.1).total_cmp(&b.0.hypot(b.1)).then(a.0.total_cmp(&b.0)));
+    ev.sort_by(|a, b| {
+        a.0.hypot(a.1)
+            .total_cmp(&b.0.hypot(b.1))
+            .then(a.0.total_cmp(&b.0))
+    });
     ev
 }
 
@@ -138,7 +141,10 @@ mod tests {
             let mut want = poles.to_vec();
             want.sort_by(|x, y| x.abs().total_cmp(&y.abs()).then(x.total_cmp(y)));
             for ((re, im), w) in ev.iter().zip(&want) {
-                assert!((re - w).abs() < 1e-6 && im.abs() < 1e-6, "{ev:?} vs {want:?}");
+                assert!(
+                    (re - w).abs() < 1e-6 && im.abs() < 1e-6,
+                    "{ev:?} vs {want:?}"
+                );
             }
         }
     }

@@ -98,7 +98,9 @@ fn sample_violation(s: &Setup, y: &[f64; 4]) -> Option<&'static str> {
     let yd: [Dual<f64, 4>; 4] = std::array::from_fn(|i| Dual::variable(y[i], i));
     let w: [Dual<f64, 4>; 4] = std::array::from_fn(|i| Dual::constant(ws[i]) + yd[i]);
     let u: [Dual<f64, 4>; 2] = std::array::from_fn(|m| {
-        (0..4).fold(Dual::constant(us[m]), |acc, j| acc + Dual::constant(s.k[m][j]) * yd[j])
+        (0..4).fold(Dual::constant(us[m]), |acc, j| {
+            acc + Dual::constant(s.k[m][j]) * yd[j]
+        })
     });
     let next = model::step(&w, &u, Dual::constant(alpha), Dual::constant(1.0));
     let wv = w.map(|x| x.v);
@@ -143,7 +145,11 @@ fn refute_by_sampling(s: &Setup) -> Option<RadiusFailure> {
 }
 
 /// Tries one radius.
-pub fn attempt(base: &Setup, r: f64, max_leaves: u64) -> Result<RadiusProof, (RadiusProof, RadiusFailure)> {
+pub fn attempt(
+    base: &Setup,
+    r: f64,
+    max_leaves: u64,
+) -> Result<RadiusProof, Box<(RadiusProof, RadiusFailure)>> {
     let mut s = base.clone();
     s.r = r;
     if let Some(f) = refute_by_sampling(&s) {
@@ -152,7 +158,7 @@ pub fn attempt(base: &Setup, r: f64, max_leaves: u64) -> Result<RadiusProof, (Ra
             tree: None,
             set_failures: vec![],
         };
-        return Err((proof, f));
+        return Err(Box::new((proof, f)));
     }
     let proof = containment::prove_radius(&s, max_leaves);
     if proof.certified() {
@@ -178,14 +184,14 @@ pub fn attempt(base: &Setup, r: f64, max_leaves: u64) -> Result<RadiusProof, (Ra
                 .map(|f| (f.bx, f.violation.clone()))
                 .collect()
         });
-        Err((
+        Err(Box::new((
             proof,
             RadiusFailure::Unproved {
                 condition,
                 failed_leaves,
                 boxes,
             },
-        ))
+        )))
     }
 }
 
@@ -201,7 +207,8 @@ pub fn search(
     let mut tried = Vec::new();
     let mut ok: Option<RadiusProof> = None;
     let mut bad: Option<(f64, RadiusFailure)> = None;
-    let mut record = |r: f64, res: Result<RadiusProof, (RadiusProof, RadiusFailure)>,
+    let mut record = |r: f64,
+                      res: Result<RadiusProof, Box<(RadiusProof, RadiusFailure)>>,
                       ok: &mut Option<RadiusProof>,
                       bad: &mut Option<(f64, RadiusFailure)>| {
         tried.push((r, res.is_ok()));
@@ -213,7 +220,8 @@ pub fn search(
                 }
                 true
             }
-            Err((_, f)) => {
+            Err(e) => {
+                let (_, f) = *e;
                 if bad.as_ref().is_none_or(|b| r < b.0) {
                     *bad = Some((r, f));
                 }
@@ -240,7 +248,10 @@ pub fn search(
     }
     if let (Some(_), Some(_)) = (&ok, &bad) {
         for _ in 0..steps {
-            let (lo, hi) = (ok.as_ref().map_or(0.0, |o| o.r), bad.as_ref().map_or(0.0, |b| b.0));
+            let (lo, hi) = (
+                ok.as_ref().map_or(0.0, |o| o.r),
+                bad.as_ref().map_or(0.0, |b| b.0),
+            );
             let mid = (lo * hi).sqrt();
             if !(mid > lo && mid < hi) {
                 break;

@@ -53,8 +53,9 @@ impl Loop {
     /// One closed-loop step, or why the impact or flight is not physical.
     pub fn step(&self, w: &[f64; 4]) -> Result<[f64; 4], Failure> {
         let y: [f64; 4] = std::array::from_fn(|i| w[i] - self.w_star[i]);
-        let u: [f64; 2] =
-            std::array::from_fn(|m| self.u_star[m] + (0..4).map(|j| self.k[m][j] * y[j]).sum::<f64>());
+        let u: [f64; 2] = std::array::from_fn(|m| {
+            self.u_star[m] + (0..4).map(|j| self.k[m][j] * y[j]).sum::<f64>()
+        });
         let pl = self.plane;
         let inside = |v: f64, r: [f64; 2]| v >= r[0] && v <= r[1];
         if w[0] <= 0.0 {
@@ -85,7 +86,9 @@ impl Loop {
         let scale: f64 = self.w_star.iter().map(|x| x.abs()).fold(1.0, f64::max);
         let mut w = *w;
         for n in 0..steps {
-            let d = (0..4).map(|i| (w[i] - self.w_star[i]).abs()).fold(0.0, f64::max);
+            let d = (0..4)
+                .map(|i| (w[i] - self.w_star[i]).abs())
+                .fold(0.0, f64::max);
             if d <= 1e-10 * scale {
                 return Ok(n);
             }
@@ -146,7 +149,12 @@ pub fn continuous_step(w: &[f64; 4], u: &[f64; 2], alpha: f64, g: f64, n: usize)
     let par = c * w[2] + s * w[3];
     let perp = -s * w[2] + c * w[3];
     let perp_after = -alpha * perp + (1.0 + alpha) * u[1];
-    let mut y = [w[0], w[1], c * par - s * perp_after, s * par + c * perp_after];
+    let mut y = [
+        w[0],
+        w[1],
+        c * par - s * perp_after,
+        s * par + c * perp_after,
+    ];
     let rhs = |y: [f64; 4]| [y[2], y[3], 0.0, -g];
     let h = u[0] / n as f64;
     for _ in 0..n {

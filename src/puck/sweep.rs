@@ -49,7 +49,12 @@ fn certified_percent(t: Task, s: &Settings) -> f64 {
     let zd = (2.0 * t.h).sqrt();
     a.containment
         .as_ref()
-        .and_then(|c| c.search.certified.as_ref().map(|p| c.zdot_halfwidth_percent(p.r, zd)))
+        .and_then(|c| {
+            c.search
+                .certified
+                .as_ref()
+                .map(|p| c.zdot_halfwidth_percent(p.r, zd))
+        })
         .unwrap_or(0.0)
 }
 
@@ -59,7 +64,11 @@ pub fn grid(req: &Request, ratios: &[f64], alphas: &[f64], progress: &Progress) 
     let mut cells = Vec::new();
     for &alpha in alphas {
         for &ratio in ratios {
-            let t = Task { alpha, x: ratio * h, h };
+            let t = Task {
+                alpha,
+                x: ratio * h,
+                h,
+            };
             let mut s = req.settings.clone();
             s.plane = default_plane(t.x, t.h);
             s.outer = false;
@@ -92,7 +101,9 @@ pub fn grid(req: &Request, ratios: &[f64], alphas: &[f64], progress: &Progress) 
 
 /// The CSV table.
 pub fn csv(cells: &[Cell]) -> String {
-    let mut s = String::from("x_over_h,alpha,default_zdot_halfwidth_percent,best_zdot_halfwidth_percent,best_poles\n");
+    let mut s = String::from(
+        "x_over_h,alpha,default_zdot_halfwidth_percent,best_zdot_halfwidth_percent,best_poles\n",
+    );
     for c in cells {
         let _ = writeln!(
             s,
@@ -145,15 +156,13 @@ fn draw<DB: DrawingBackend>(
             .x_label_area_size(50)
             .y_label_area_size(70);
     }
-    let mut chart = builder
-        .build_cartesian_2d(x0..x1, 0.0..ymax)
-        .map_err(e)?;
+    let mut chart = builder.build_cartesian_2d(x0..x1, 0.0..ymax).map_err(e)?;
     if text {
         chart
             .configure_mesh()
             .x_desc("x*/h (log scale)")
-            .x_labels(12)
-            .x_label_formatter(&|v| format!("{:.3}", 10f64.powf(*v)))
+            .x_labels(8)
+            .x_label_formatter(&|v| format!("{:.2}", 10f64.powf(*v)))
             .y_desc("certified zdot half-width, % of |zdot*|")
             .label_style(("sans-serif", 16))
             .draw()
@@ -167,25 +176,38 @@ fn draw<DB: DrawingBackend>(
         let row: Vec<&Cell> = cells.iter().filter(|c| c.alpha == alpha).collect();
         let series = chart
             .draw_series(std::iter::once(PathElement::new(
-                row.iter().map(|c| (lg(c.ratio), c.default_percent)).collect::<Vec<_>>(),
+                row.iter()
+                    .map(|c| (lg(c.ratio), c.default_percent))
+                    .collect::<Vec<_>>(),
                 col.stroke_width(2),
             )))
             .map_err(e)?;
         if text {
             series
                 .label(format!("alpha = {alpha}"))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
+                });
         }
         chart
-            .draw_series(row.iter().map(|c| Circle::new((lg(c.ratio), c.default_percent), 4, col.filled())))
+            .draw_series(
+                row.iter()
+                    .map(|c| Circle::new((lg(c.ratio), c.default_percent), 4, col.filled())),
+            )
             .map_err(e)?;
         chart
-            .draw_series(row.iter().map(|c| Circle::new((lg(c.ratio), c.best_percent), 4, col.stroke_width(2))))
+            .draw_series(
+                row.iter()
+                    .map(|c| Circle::new((lg(c.ratio), c.best_percent), 4, col.stroke_width(2))),
+            )
             .map_err(e)?;
         for w in row.windows(2) {
             chart
                 .draw_series(std::iter::once(plotters::element::DashedPathElement::new(
-                    vec![(lg(w[0].ratio), w[0].best_percent), (lg(w[1].ratio), w[1].best_percent)],
+                    vec![
+                        (lg(w[0].ratio), w[0].best_percent),
+                        (lg(w[1].ratio), w[1].best_percent),
+                    ],
                     8,
                     5,
                     col.stroke_width(2),
@@ -193,7 +215,10 @@ fn draw<DB: DrawingBackend>(
                 .map_err(e)?;
         }
     }
-    for (level, label) in [(2.0, "paper: containment <= 2 %"), (3.0, "paper: attraction diameter <= 6 % (half-width 3 %)")] {
+    for (level, label) in [
+        (2.0, "paper: containment <= 2 %"),
+        (3.0, "paper: attraction diameter <= 6 % (half-width 3 %)"),
+    ] {
         let grey = RGBColor(90, 90, 90);
         let s = chart
             .draw_series(std::iter::once(plotters::element::DashedPathElement::new(
@@ -204,8 +229,9 @@ fn draw<DB: DrawingBackend>(
             )))
             .map_err(e)?;
         if text {
-            s.label(label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey.stroke_width(2)));
+            s.label(label).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], grey.stroke_width(2))
+            });
         }
     }
     if text {
@@ -234,7 +260,12 @@ fn font_registered() -> bool {
 }
 
 /// SVG bytes of the plot.
-pub fn svg(cells: &[Cell], ratios: &[f64], alphas: &[f64], poles: &[f64; 4]) -> Result<Vec<u8>, String> {
+pub fn svg(
+    cells: &[Cell],
+    ratios: &[f64],
+    alphas: &[f64],
+    poles: &[f64; 4],
+) -> Result<Vec<u8>, String> {
     let text = font_registered();
     let mut s = String::new();
     {
@@ -246,7 +277,12 @@ pub fn svg(cells: &[Cell], ratios: &[f64], alphas: &[f64], poles: &[f64; 4]) -> 
 }
 
 /// PNG bytes of the plot; its text uses DejaVu Sans loaded at run time (no text if missing).
-pub fn png(cells: &[Cell], ratios: &[f64], alphas: &[f64], poles: &[f64; 4]) -> Result<Vec<u8>, String> {
+pub fn png(
+    cells: &[Cell],
+    ratios: &[f64],
+    alphas: &[f64],
+    poles: &[f64; 4],
+) -> Result<Vec<u8>, String> {
     let text = font_registered();
     let (w, h) = SIZE;
     let mut rgb = vec![0u8; w as usize * h as usize * 3];
@@ -267,23 +303,40 @@ pub fn png(cells: &[Cell], ratios: &[f64], alphas: &[f64], poles: &[f64; 4]) -> 
 }
 
 fn write(path: &Path, bytes: &[u8]) -> Result<(), Error> {
-    std::fs::create_dir_all(path.parent().unwrap_or(Path::new("."))).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
+    std::fs::create_dir_all(path.parent().unwrap_or(Path::new("."))).map_err(|source| {
+        Error::Io {
+            path: path.to_path_buf(),
+            source,
+        }
     })?;
     crate::certificate::write_atomically(path, bytes)
 }
 
 /// Runs the sweep; exit code 0 (the sweep reports, it certifies nothing as a whole).
-pub fn run(req: &Request, ratios: &[f64], alphas: &[f64], out: &Path, format: Format) -> Result<i32, Error> {
+pub fn run(
+    req: &Request,
+    ratios: &[f64],
+    alphas: &[f64],
+    out: &Path,
+    format: Format,
+) -> Result<i32, Error> {
     let progress = Progress::new(0.0, ratios.len() * alphas.len(), "impactcert puck --sweep");
     let cells = grid(req, ratios, alphas, &progress);
     progress.finish();
     let poles = req.settings.poles;
     let table = csv(&cells);
-    let paths = [out.join("puck_sweep.csv"), out.join("puck_sweep.svg"), out.join("puck_sweep.png")];
+    let paths = [
+        out.join("puck_sweep.csv"),
+        out.join("puck_sweep.svg"),
+        out.join("puck_sweep.png"),
+    ];
     write(&paths[0], table.as_bytes())?;
-    let plot_error = |m: String| Error::input(format!("plot: {m} (the table {} was written)", paths[0].display()));
+    let plot_error = |m: String| {
+        Error::input(format!(
+            "plot: {m} (the table {} was written)",
+            paths[0].display()
+        ))
+    };
     let svg = svg(&cells, ratios, alphas, &poles).map_err(plot_error)?;
     let png = png(&cells, ratios, alphas, &poles).map_err(plot_error)?;
     write(&paths[1], &svg)?;
