@@ -50,6 +50,9 @@ pub enum Command {
     /// boxes), closed-loop spectrum of the affine law (5), and the certified containment and
     /// attraction radius of a Lyapunov set, with a simulated outer estimate; or map the task
     /// plane (--sweep). See proofs/puck.md.
+    ///
+    /// Exit codes: 0 all five claims certified; 1 some claim failed (named in the report, with
+    /// its counterexamples in the certificate); 2 bad input or an I/O error (nothing written).
     Puck(crate::puck::cli::PuckArgs),
 }
 
