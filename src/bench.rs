@@ -35,11 +35,12 @@ pub fn measure(repeat: usize) -> (Vec<ClaimBench>, f64) {
     let opts = Options {
         limits: Limits {
             max_depth: 56,
-            max_leaves: 1 << 21,
+            max_leaves: 1 << 20,
             alpha_splittable: true,
         },
         min_alpha_width: 1.0 / 16777216.0,
         max_tiles: 4096,
+        max_total_boxes: 1 << 24,
     };
     let mut best: Vec<ClaimBench> = Vec::new();
     let mut best_total = f64::INFINITY;

@@ -23,6 +23,8 @@ pub struct Options {
     pub min_alpha_width: f64,
     /// At most this many tiles are proved per claim.
     pub max_tiles: usize,
+    /// No more α splits once the tiles proved so far (kept or discarded) hold this many leaves.
+    pub max_total_boxes: u64,
 }
 
 /// The tiles of one claim over a range.
@@ -80,6 +82,7 @@ pub fn run_claim(
     let mut done: Vec<(AlphaTile, TileProof)> = Vec::new();
     let mut level: Vec<(AlphaTile, bool)> = vec![(range, false)];
     let mut proved_tiles = 0usize;
+    let mut total_boxes = 0u64;
     let mut generation = 0u32;
     while !level.is_empty() {
         let proofs: Vec<TileProof> = level
@@ -91,6 +94,7 @@ pub fn run_claim(
             .collect();
         generation += 1;
         proved_tiles += level.len();
+        total_boxes += proofs.iter().map(TileProof::boxes).sum::<u64>();
         let wants_split = |(tile, parent_refuted): &(AlphaTile, bool), p: &TileProof| {
             !p.certified()
                 && tile.width() > opts.min_alpha_width
@@ -102,7 +106,8 @@ pub fn run_claim(
             .zip(&proofs)
             .filter(|(t, p)| wants_split(t, p))
             .count();
-        let within_budget = proved_tiles + 2 * splits <= opts.max_tiles;
+        let within_budget =
+            proved_tiles + 2 * splits <= opts.max_tiles && total_boxes <= opts.max_total_boxes;
         let mut next = Vec::new();
         for (entry, proof) in level.iter().zip(proofs) {
             let (tile, _) = *entry;

@@ -96,16 +96,43 @@ pub struct Tree {
     pub leaves: u64,
     /// Greatest leaf depth.
     pub max_depth: u32,
-    /// Leaves that were not proved, in tree order.
+    /// Number of leaves that were not proved.
+    pub failed: u64,
+    /// A sample of them (`KEPT_FAILURES` at most): certified counterexamples first, then the
+    /// deepest (smallest) boxes, in tree order.
     pub failures: Vec<FailedLeaf>,
 }
 
 impl Tree {
     /// Whether every leaf was proved.
     pub fn certified(&self) -> bool {
-        self.failures.is_empty()
+        self.failed == 0
+    }
+
+    /// Records a failed leaf, keeping only the most informative `KEPT_FAILURES`.
+    pub fn record_failure(&mut self, f: FailedLeaf) {
+        self.failed += 1;
+        self.failures.push(f);
+        if self.failures.len() > 2 * KEPT_FAILURES {
+            self.trim_failures();
+        }
+    }
+
+    /// Keeps the `KEPT_FAILURES` most informative failed leaves, in a deterministic order.
+    pub fn trim_failures(&mut self) {
+        self.failures.sort_by(|a, b| {
+            (a.witness.is_none(), std::cmp::Reverse(a.depth), &a.path).cmp(&(
+                b.witness.is_none(),
+                std::cmp::Reverse(b.depth),
+                &b.path,
+            ))
+        });
+        self.failures.truncate(KEPT_FAILURES);
     }
 }
+
+/// How many failed leaves a tree keeps for its report.
+pub const KEPT_FAILURES: usize = 64;
 
 /// Limits that keep a failing subdivision finite.
 #[derive(Clone, Copy, Debug)]
@@ -121,7 +148,6 @@ pub struct Budget {
 enum Node {
     Leaf(u8),
     Split { dim: u8, child: u32 },
-    Failed(u32),
 }
 
 /// A box waiting for its decision, with its path from the root (bit i set: upper child at
@@ -147,7 +173,7 @@ pub fn build(test: &dyn BoxTest, root: Box2, budget: Budget) -> Tree {
     use rayon::prelude::*;
     let max_depth = budget.max_depth.min(64);
     let mut levels: Vec<Vec<Node>> = Vec::new();
-    let mut failures: Vec<FailedLeaf> = Vec::new();
+    let mut tree = Tree::default();
     let mut current = vec![Pending { bx: root, path: 0 }];
     let mut leaves_so_far: u64 = 0;
     let mut depth = 0u32;
@@ -171,14 +197,19 @@ pub fn build(test: &dyn BoxTest, root: Box2, budget: Budget) -> Tree {
                 d => d,
             };
             let mut fail = |violation: Violation, witness: Option<Witness>| {
-                failures.push(FailedLeaf {
+                let code = if witness.is_some() {
+                    LEAF_REFUTED
+                } else {
+                    LEAF_UNDECIDED
+                };
+                tree.record_failure(FailedLeaf {
                     path: path_string(p.path, depth),
                     bx: p.bx,
                     depth,
                     violation,
                     witness,
                 });
-                Node::Failed(failures.len() as u32 - 1)
+                Node::Leaf(code)
             };
             let node = match d {
                 Decision::Leaf(code) => Node::Leaf(code),
@@ -218,11 +249,13 @@ pub fn build(test: &dyn BoxTest, root: Box2, budget: Budget) -> Tree {
         current = next;
         depth += 1;
     }
-    encode(&levels, failures)
+    encode(&levels, &mut tree);
+    tree.trim_failures();
+    tree
 }
 
-/// Writes the levels in pre-order.
-fn encode(levels: &[Vec<Node>], failures: Vec<FailedLeaf>) -> Tree {
+/// Writes the levels in pre-order into `tree`.
+fn encode(levels: &[Vec<Node>], tree: &mut Tree) {
     let mut code = String::new();
     let mut leaves = 0u64;
     let mut max_depth = 0u32;
@@ -234,16 +267,6 @@ fn encode(levels: &[Vec<Node>], failures: Vec<FailedLeaf>) -> Tree {
                 leaves += 1;
                 max_depth = max_depth.max(level as u32);
             }
-            Node::Failed(i) => {
-                let c = if failures[i as usize].witness.is_some() {
-                    LEAF_REFUTED
-                } else {
-                    LEAF_UNDECIDED
-                };
-                code.push(c as char);
-                leaves += 1;
-                max_depth = max_depth.max(level as u32);
-            }
             Node::Split { dim, child } => {
                 code.push(if dim == 0 { '0' } else { '1' });
                 stack.push((level + 1, child + 1));
@@ -251,19 +274,9 @@ fn encode(levels: &[Vec<Node>], failures: Vec<FailedLeaf>) -> Tree {
             }
         }
     }
-    let mut failures = failures;
-    failures.sort_by(|a, b| {
-        a.path
-            .len()
-            .cmp(&b.path.len())
-            .then_with(|| a.path.cmp(&b.path))
-    });
-    Tree {
-        code,
-        leaves,
-        max_depth,
-        failures,
-    }
+    tree.code = code;
+    tree.leaves = leaves;
+    tree.max_depth = max_depth;
 }
 
 /// Decodes a tree code back into its leaves (box and leaf code), in pre-order.

@@ -104,6 +104,7 @@ pub fn parse_request(args: &VerifyArgs) -> Result<Request, Error> {
             },
             min_alpha_width: args.min_alpha_width,
             max_tiles: args.max_tiles,
+            max_total_boxes: args.max_total_boxes,
         },
         out,
     })
@@ -222,7 +223,7 @@ fn tile_record(tile: AlphaTile, proof: &TileProof) -> TileRecord {
         .iter()
         .flat_map(|c| c.tree.failures.iter().map(move |f| (c.chart, f)))
         .collect();
-    let failed_leaves = failed.len() as u64;
+    let failed_leaves = proof.covers.iter().map(|c| c.tree.failed).sum();
     // Certified counterexamples first, then the smallest (deepest) boxes, in tree order.
     failed.sort_by_key(|(_, f)| (f.witness.is_none(), std::cmp::Reverse(f.depth)));
     TileRecord {

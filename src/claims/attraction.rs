@@ -23,7 +23,7 @@ use super::periodic_orbit;
 use super::{bounds, Claim, ClaimName, CoverProof, Limits, TileConstants, TileProof};
 use crate::alpha::AlphaTile;
 use crate::boxes::Box2;
-use crate::interval::{certainly_le, certainly_nonneg, iv, pt, I};
+use crate::interval::{certainly_nonneg, iv, pt, I};
 use crate::oscillator::charts::Chart;
 use crate::oscillator::model;
 use crate::subdivision::{FailedLeaf, Tree, Violation, LEAF_OUTSIDE};
@@ -299,12 +299,8 @@ impl Graph {
             // E∘F^T = E: the image of a point of R is in R.
             Chart::Flight | Chart::Rising => true,
             _ => {
-                let h = model::height_from_collision_time(a, v);
-                let e = model::energy(h, v);
-                let direct = model::post_impact_energy(h, v, alpha);
-                let via = model::impact_velocity_potential(v, alpha) - alpha * pt(e.inf().max(0.0));
-                let e1 = direct.intersection(via);
-                if !certainly_le(e1, self.k.energy_cap) {
+                if !super::invariance::image_stays_in_r(a, v, &self.k) {
+                    let e1 = super::invariance::image_energy(a, v, alpha);
                     return Err(Violation {
                         inequality: "E(f̄(b̄)) ≤ E_c(α)".into(),
                         lhs: bounds(e1),
@@ -466,7 +462,7 @@ impl Graph {
             let ranks = longest_paths(&edges);
             if std::env::var_os("IMPACTCERT_DEBUG").is_some() {
                 let nr = ranks.iter().filter(|r| r.is_none()).count();
-                eprintln!("tile {:?}: {} transient, {} unranked, {} leaves", self.k.alpha, transient.len(), nr, self.leaf_count());
+                eprintln!("tile [{}, {}]: {} transient, {} unranked, {} leaves", self.k.alpha.inf(), self.k.alpha.sup(), transient.len(), nr, self.leaf_count());
             }
             let unranked: Vec<usize> = (0..transient.len()).filter(|&i| ranks[i].is_none()).collect();
             if unranked.is_empty() {
@@ -566,11 +562,13 @@ impl Graph {
             .enumerate()
             .map(|(i, c)| {
                 let (tree, _) = c.encode(&HashMap::new(), i);
+                let code = tree.code.replace(LEAF_ATTRACTED as char, "x");
                 CoverProof {
                     chart: c.chart,
                     root: *c.nodes[0].bx(),
                     tree: Tree {
-                        code: tree.code.replace(LEAF_ATTRACTED as char, "x"),
+                        failed: code.matches('x').count() as u64,
+                        code,
                         ..tree
                     },
                     ranks: None,
@@ -601,6 +599,9 @@ impl Graph {
                 violation,
                 witness: None,
             });
+        }
+        for c in &mut covers {
+            c.tree.trim_failures();
         }
         Outcome {
             covers,

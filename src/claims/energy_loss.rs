@@ -200,10 +200,10 @@ impl BoxTest for EnergyLossTest {
         if upper <= self.bound_value.inf() {
             return Decision::Leaf(LEAF_BOUND);
         }
-        // The argument is valid on any box; the prover keeps it to small boxes at ∂R, where
-        // the supremum is approached and plain bounds cannot close.
+        // The argument is valid on any box; the prover keeps it to boxes of side ≤ 1/2, so that
+        // the cover shows where plain bounds suffice and where the supremum is approached.
         let small = crate::interval::width(tau) <= 0.5 && crate::interval::width(v) <= 0.5;
-        if small && e.inf() <= self.k.energy_cap.sup() && self.monotone_at_maximiser(v) {
+        if small && self.monotone_at_maximiser(v) {
             return Decision::Leaf(LEAF_MONOTONE);
         }
         split_or_fail(

@@ -55,6 +55,32 @@ impl Claim for Invariance {
     }
 }
 
+/// An enclosure of E(f̄1(b̄)) over an impact-chart box: the intersection of ½(1 + α − αv)² − αβ̄
+/// and H(v) − α·max(inf E, 0), both valid at every point of the box.
+pub fn image_energy(tau: I, v: I, alpha: I) -> I {
+    let h = model::height_from_collision_time(tau, v);
+    let direct = model::post_impact_energy(h, v, alpha);
+    let e = model::energy(h, v);
+    let via_potential = model::impact_velocity_potential(v, alpha) - alpha * pt(e.inf().max(0.0));
+    direct.intersection(via_potential)
+}
+
+/// Whether E(f̄1(b̄)) ≤ E_c(α) for every α of the tile and every point b̄ of the impact-chart box
+/// that lies in R(α). Two sufficient tests: sup E∘f̄1 ≤ inf E_c; or, writing
+/// E∘f̄1 − E_c = ΔE + (E − E_c) with E − E_c ≤ min(0, sup E − inf E_c) on R,
+/// sup ΔE + min(0, sup E − inf E_c) ≤ 0 (this keeps the α-dependence of E_c out of the
+/// comparison near ∂R, where ΔE ≤ ΔE_sup < 0 gives the slack).
+pub fn image_stays_in_r(tau: I, v: I, k: &TileConstants) -> bool {
+    if certainly_le(image_energy(tau, v, k.alpha), k.energy_cap) {
+        return true;
+    }
+    let h = model::height_from_collision_time(tau, v);
+    let e = model::energy(h, v);
+    let excess = (e - k.energy_cap).sup().min(0.0);
+    let de = model::energy_loss(h, v, k.alpha);
+    !de.is_empty() && (de + pt(excess)).sup() <= 0.0
+}
+
 struct InvarianceTest {
     tile: AlphaTile,
     k: TileConstants,
@@ -69,13 +95,7 @@ struct ChartTest<'a> {
 impl InvarianceTest {
     /// An enclosure of E(f̄1(b̄)) on the part of an impact-chart box that lies in R.
     fn image_energy(&self, tau: I, v: I) -> I {
-        let a = self.k.alpha;
-        let h = model::height_from_collision_time(tau, v);
-        let direct = model::post_impact_energy(h, v, a);
-        let e = model::energy(h, v);
-        let via_potential = model::impact_velocity_potential(v, a) - a * pt(e.inf().max(0.0));
-        // Both enclose E(f̄1(b̄)) at every point of the box, so their intersection does too.
-        direct.intersection(via_potential)
+        image_energy(tau, v, self.k.alpha)
     }
 
     fn violation(&self, lhs: I, rhs: I) -> Violation {
@@ -114,7 +134,7 @@ impl InvarianceTest {
         }
         let (h1, _) = model::impact_map_from_collision_time(tau, v, a);
         let e1 = self.image_energy(tau, v);
-        if certainly_nonneg(h1) && certainly_le(e1, self.k.energy_cap) {
+        if certainly_nonneg(h1) && image_stays_in_r(tau, v, &self.k) {
             return Decision::Leaf(LEAF_BOUND);
         }
         split_or_fail(
