@@ -141,6 +141,9 @@ pub struct Budget {
     pub max_depth: u32,
     /// No more leaves than this in one tree.
     pub max_leaves: u64,
+    /// Stop refining after the first level with a failed leaf (the remaining boxes become
+    /// failed leaves without being examined).
+    pub stop_at_first_failure: bool,
 }
 
 /// One node of a level of the breadth-first construction.
@@ -187,12 +190,21 @@ pub fn build(test: &dyn BoxTest, root: Box2, budget: Budget) -> Tree {
             .filter(|d| matches!(d, Decision::Split(_)))
             .count() as u64;
         let settled = current.len() as u64 - splits;
-        let over_budget =
-            depth >= max_depth || leaves_so_far + settled + 2 * splits > budget.max_leaves;
+        let over_budget = depth >= max_depth
+            || leaves_so_far + settled + 2 * splits > budget.max_leaves
+            || (budget.stop_at_first_failure && tree.failed > 0);
         let mut nodes = Vec::with_capacity(current.len());
         let mut next = Vec::new();
         for (p, d) in current.iter().zip(decisions) {
             let d = match d {
+                Decision::Split(_) if over_budget && tree.failed > 0 => Decision::Fail {
+                    violation: Violation {
+                        inequality: "not examined further: the tile failed elsewhere".into(),
+                        lhs: [p.bx.lo[0], p.bx.hi[0]],
+                        rhs: [p.bx.lo[1], p.bx.hi[1]],
+                    },
+                    witness: None,
+                },
                 Decision::Split(_) if over_budget => test.decide(&p.bx, u32::MAX),
                 d => d,
             };

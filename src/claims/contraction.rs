@@ -123,15 +123,16 @@ pub fn prove_with(tile: AlphaTile, kset: KSet, limits: Limits) -> TileProof {
             rhs: [1.0, 1.0],
         });
     }
-    let test = ContractionTest {
-        k: TileConstants::new(tile),
-        kset,
-        fixed: model::fixed_point(alpha),
-        limits,
-    };
     let root = kset.hull(alpha);
     TileProof {
-        covers: super::prove_covers(&[(Chart::Sampled, root)], limits, |_| &test),
+        covers: super::prove_covers(&[(Chart::Sampled, root)], tile, limits, |_, t| {
+            ContractionTest {
+                k: TileConstants::new(t),
+                kset,
+                fixed: model::fixed_point(t.interval()),
+                limits,
+            }
+        }),
         parameters: Some(json!({
             "weight": kset.weight,
             "radius": kset.radius,
@@ -163,7 +164,7 @@ impl ContractionTest {
     }
 }
 
-impl BoxTest for &ContractionTest {
+impl BoxTest for ContractionTest {
     fn decide(&self, b: &Box2, depth: u32) -> Decision {
         let (zh, zv) = self.offsets(b);
         if zh.is_empty() || zv.is_empty() {

@@ -87,12 +87,12 @@ impl Claim for EnergyLoss {
     }
 
     fn prove_tile(&self, tile: AlphaTile, limits: Limits) -> TileProof {
-        let test = EnergyLossTest::new(tile, self.bound, limits);
         TileProof {
             covers: super::prove_covers(
                 &[(Chart::Impact, Chart::Impact.full_box())],
+                tile,
                 limits,
-                |_| test.clone(),
+                |_, t| EnergyLossTest::new(t, self.bound, limits),
             ),
             parameters: None,
             tile_failures: Vec::new(),

@@ -40,14 +40,16 @@ impl Claim for Invariance {
     }
 
     fn prove_tile(&self, tile: AlphaTile, limits: Limits) -> TileProof {
-        let test = InvarianceTest {
-            tile,
-            k: TileConstants::new(tile),
-            limits,
-        };
         let roots = [Chart::Impact, Chart::Flight, Chart::Rising].map(|c| (c, c.full_box()));
         TileProof {
-            covers: super::prove_covers(&roots, limits, |chart| ChartTest { chart, test: &test }),
+            covers: super::prove_covers(&roots, tile, limits, |chart, t| ChartTest {
+                chart,
+                test: InvarianceTest {
+                    tile: t,
+                    k: TileConstants::new(t),
+                    limits,
+                },
+            }),
             parameters: None,
             tile_failures: Vec::new(),
             refuted: false,
@@ -87,9 +89,9 @@ struct InvarianceTest {
     limits: Limits,
 }
 
-struct ChartTest<'a> {
+struct ChartTest {
     chart: Chart,
-    test: &'a InvarianceTest,
+    test: InvarianceTest,
 }
 
 impl InvarianceTest {
@@ -148,7 +150,7 @@ impl InvarianceTest {
     }
 }
 
-impl BoxTest for ChartTest<'_> {
+impl BoxTest for ChartTest {
     fn decide(&self, b: &Box2, depth: u32) -> Decision {
         match self.chart {
             Chart::Impact => self.test.decide_impact(b, depth),

@@ -82,6 +82,7 @@ impl Limits {
         subdivision::Budget {
             max_depth: self.max_depth,
             max_leaves: self.max_leaves,
+            stop_at_first_failure: self.alpha_splittable,
         }
     }
 }
@@ -180,16 +181,26 @@ impl TileConstants {
     }
 }
 
-/// Builds one cover per (chart, root) with the test the factory makes for each chart.
-pub fn prove_covers<'a, T: BoxTest + 'a>(
+/// Builds one cover per (chart, root) with the test the factory makes for each chart and tile.
+///
+/// When the tile can still be split in α, the covers are built with `AlphaAware` tests and stop
+/// at their first failure: the tile is then split, so refining it further would be wasted.
+pub fn prove_covers<T: BoxTest>(
     roots: &[(Chart, Box2)],
+    tile: AlphaTile,
     limits: Limits,
-    make_test: impl Fn(Chart) -> T,
+    make_test: impl Fn(Chart, AlphaTile) -> T,
 ) -> Vec<CoverProof> {
+    let mid = tile.mid();
     roots
         .iter()
         .map(|&(chart, root)| {
-            let test = make_test(chart);
+            let test = AlphaAware {
+                tile: make_test(chart, tile),
+                point: limits
+                    .alpha_splittable
+                    .then(|| make_test(chart, AlphaTile { lo: mid, hi: mid })),
+            };
             CoverProof {
                 chart,
                 root,
@@ -198,6 +209,42 @@ pub fn prove_covers<'a, T: BoxTest + 'a>(
             }
         })
         .collect()
+}
+
+/// A box test that gives up on a box as soon as the box would be decided at the tile's
+/// midpoint α but is not decided over the whole tile: such a box needs a narrower tile, not a
+/// finer subdivision. (A heuristic for the prover's effort only: it never proves anything.)
+pub struct AlphaAware<T> {
+    /// The test over the whole tile.
+    pub tile: T,
+    /// The same test at the tile's midpoint, if the tile may still be split.
+    pub point: Option<T>,
+}
+
+impl<T: BoxTest> BoxTest for AlphaAware<T> {
+    fn decide(&self, b: &Box2, depth: u32) -> Decision {
+        let d = self.tile.decide(b, depth);
+        let undecided = match &d {
+            Decision::Split(_) => true,
+            Decision::Fail { witness, .. } => witness.is_none(),
+            Decision::Leaf(_) => false,
+        };
+        match &self.point {
+            Some(p) if undecided && matches!(p.decide(b, depth), Decision::Leaf(_)) => {
+                Decision::Fail {
+                    violation: Violation {
+                        inequality: "decided at the tile's midpoint α but not on the whole tile \
+                                     (the α tile is too wide)"
+                            .into(),
+                        lhs: [b.lo[0], b.hi[0]],
+                        rhs: [b.lo[1], b.hi[1]],
+                    },
+                    witness: None,
+                }
+            }
+            _ => d,
+        }
+    }
 }
 
 /// The split a claim asks for when a box is undecided: an unbounded side first, otherwise the
