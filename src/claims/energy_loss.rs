@@ -200,9 +200,11 @@ impl BoxTest for EnergyLossTest {
         if upper <= self.bound_value.inf() {
             return Decision::Leaf(LEAF_BOUND);
         }
-        // The argument is valid on any box; the prover keeps it to boxes of side ≤ 1/2, so that
-        // the cover shows where plain bounds suffice and where the supremum is approached.
-        let small = crate::interval::width(tau) <= 0.5 && crate::interval::width(v) <= 0.5;
+        // The argument is valid on any box; the prover keeps it to small boxes (τ side ≤ 1/2,
+        // β̄̇ side ≤ max(1/2, |β̄̇|/8)), so that the cover shows where plain bounds suffice and
+        // where the supremum is approached.
+        let small = crate::interval::width(tau) <= 0.5
+            && crate::interval::width(v) <= f64::max(0.5, v.mig() / 8.0);
         if small && self.monotone_at_maximiser(v) {
             return Decision::Leaf(LEAF_MONOTONE);
         }

@@ -211,9 +211,13 @@ pub fn prove_covers<T: BoxTest>(
         .collect()
 }
 
+/// Above this depth plain subdivision is tried before `AlphaAware` blames the α width.
+pub const ALPHA_AWARE_DEPTH: u32 = 16;
+
 /// A box test that gives up on a box as soon as the box would be decided at the tile's
 /// midpoint α but is not decided over the whole tile: such a box needs a narrower tile, not a
-/// finer subdivision. (A heuristic for the prover's effort only: it never proves anything.)
+/// finer subdivision (below depth `ALPHA_AWARE_DEPTH` only). (A heuristic for the prover's
+/// effort only: it never proves anything.)
 pub struct AlphaAware<T> {
     /// The test over the whole tile.
     pub tile: T,
@@ -230,7 +234,11 @@ impl<T: BoxTest> BoxTest for AlphaAware<T> {
             Decision::Leaf(_) => false,
         };
         match &self.point {
-            Some(p) if undecided && matches!(p.decide(b, depth), Decision::Leaf(_)) => {
+            Some(p)
+                if undecided
+                    && depth >= ALPHA_AWARE_DEPTH
+                    && matches!(p.decide(b, depth), Decision::Leaf(_)) =>
+            {
                 Decision::Fail {
                     violation: Violation {
                         inequality: "decided at the tile's midpoint α but not on the whole tile \
