@@ -1,30 +1,15 @@
 //! The `verify` summary: a table for people and a JSON document for programs. Boxes and energies
 //! are shown in the display units (`--gravity`, `--table-speed`; normalized by default).
 
-use crate::certificate::{Counterexample, ExtF64, Status};
+use crate::certificate::{Counterexample, ExtF64, Status, TileRecord};
+use crate::display::{fmt_alpha, fmt_iv, fmt_ranges};
 use crate::units::Units;
 use crate::verify::{ClaimOutcome, Request};
 use serde_json::json;
 use std::fmt::Write;
 
-fn fmt_range(r: &[f64; 2]) -> String {
-    if r[0] == r[1] {
-        format!("{{{}}}", r[0])
-    } else {
-        format!("[{}, {}]", r[0], r[1])
-    }
-}
-
-fn fmt_ranges(rs: &[[f64; 2]]) -> String {
-    if rs.is_empty() {
-        "none".into()
-    } else {
-        rs.iter().map(fmt_range).collect::<Vec<_>>().join(" ∪ ")
-    }
-}
-
 fn fmt_pair(p: &[ExtF64; 2], scale: f64) -> String {
-    format!("[{:.6e}, {:.6e}]", p[0].0 * scale, p[1].0 * scale)
+    fmt_iv([p[0].0, p[1].0], scale)
 }
 
 /// Scales a sampled-coordinate box (β̄, β̄̇) to display units.
@@ -33,6 +18,14 @@ fn display_box(b: &[[ExtF64; 2]; 2], units: &Units) -> [[f64; 2]; 2] {
         [b[0][0].0 * units.length(), b[0][1].0 * units.length()],
         [b[1][0].0 * units.velocity(), b[1][1].0 * units.velocity()],
     ]
+}
+
+/// The certified periodic orbit a refuted tile carries: its period and state enclosures.
+fn orbit_of(t: &TileRecord) -> Option<(u64, Vec<[[ExtF64; 2]; 2]>)> {
+    let orbit = t.parameters.as_ref()?.get("periodic_orbit")?;
+    let period = orbit.get("period")?.as_u64()?;
+    let states = serde_json::from_value(orbit.get("states")?.clone()).ok()?;
+    Some((period, states))
 }
 
 fn counterexamples(o: &ClaimOutcome) -> Vec<&Counterexample> {
@@ -49,8 +42,8 @@ pub fn text(req: &Request, outcomes: &[ClaimOutcome]) -> String {
     let u = &req.units;
     let _ = writeln!(
         s,
-        "relaxation-oscillator juggler, α ∈ {} ({})",
-        fmt_range(&[req.range.lo, req.range.hi]),
+        "relaxation-oscillator juggler, {} ({})",
+        fmt_alpha(&[req.range.lo, req.range.hi]),
         if u.is_normalized() {
             "normalized units: γ = 1, ρ̇0 = 1, T = 2".to_string()
         } else {
@@ -108,7 +101,7 @@ pub fn text(req: &Request, outcomes: &[ClaimOutcome]) -> String {
         let leaves: u64 = o.record.tiles.iter().map(|t| t.failed_leaves).sum();
         let _ = writeln!(
             s,
-            "\n{} FAILED on α ∈ {} ({} unproved boxes); smallest counterexample boxes (β̄, β̄̇):",
+            "\n{} FAILED on α ∈ {} ({} unproved boxes); counterexamples (worst certified violations first, then the smallest boxes; (β̄, β̄̇)):",
             o.name.as_str(),
             fmt_ranges(&crate::alpha::merge_tiles(
                 &failed
@@ -118,12 +111,45 @@ pub fn text(req: &Request, outcomes: &[ClaimOutcome]) -> String {
             )),
             leaves
         );
-        for t in o.record.tiles.iter() {
+        let refuted: Vec<&TileRecord> = o.record.tiles.iter().filter(|t| orbit_of(t).is_some()).collect();
+        if !refuted.is_empty() {
+            let ranges = crate::alpha::merge_tiles(
+                &refuted
+                    .iter()
+                    .map(|t| crate::alpha::AlphaTile { lo: t.alpha[0], hi: t.alpha[1] })
+                    .collect::<Vec<_>>(),
+            );
+            let _ = writeln!(
+                s,
+                "  refuted on α ∈ {} ({} tiles): each tile carries a certified periodic orbit in R \
+                 other than e1 (so e1 is not globally attracting there), e.g.",
+                fmt_ranges(&ranges),
+                refuted.len()
+            );
+            for t in refuted.iter().take(3) {
+                if let Some((period, states)) = orbit_of(t) {
+                    let pts: Vec<String> = states
+                        .iter()
+                        .map(|b| {
+                            let b = display_box(b, u);
+                            format!("({:.6}, {:.6})", 0.5 * (b[0][0] + b[0][1]), 0.5 * (b[1][0] + b[1][1]))
+                        })
+                        .collect();
+                    let _ = writeln!(
+                        s,
+                        "    {}: period-{period} orbit e_{period} through (β̄, β̄̇) ≈ {}",
+                        fmt_alpha(&t.alpha),
+                        pts.join(" → ")
+                    );
+                }
+            }
+        }
+        for t in o.record.tiles.iter().filter(|t| orbit_of(t).is_none()) {
             for f in &t.tile_failures {
                 let _ = writeln!(
                     s,
-                    "  α ∈ {}: {} fails: lhs ∈ {}, rhs ∈ {}",
-                    fmt_range(&t.alpha),
+                    "  {}: {} fails: lhs ∈ {}, rhs ∈ {}",
+                    fmt_alpha(&t.alpha),
                     f.inequality,
                     fmt_pair(&f.lhs, 1.0),
                     fmt_pair(&f.rhs, 1.0)
@@ -134,20 +160,19 @@ pub fn text(req: &Request, outcomes: &[ClaimOutcome]) -> String {
             let b = display_box(&c.box_sampled, u);
             let _ = writeln!(
                 s,
-                "  α ∈ {}, β̄ ∈ [{:.6}, {:.6}], β̄̇ ∈ [{:.6}, {:.6}]: {} fails: lhs ∈ {}, rhs ∈ {}{}",
-                fmt_range(&c.alpha),
-                b[0][0],
-                b[0][1],
-                b[1][0],
-                b[1][1],
+                "  {}, β̄ ∈ {}, β̄̇ ∈ {}: {} fails: lhs ∈ {}, rhs ∈ {}{}",
+                fmt_alpha(&c.alpha),
+                fmt_iv(b[0], 1.0),
+                fmt_iv(b[1], 1.0),
                 c.violation.inequality,
                 fmt_pair(&c.violation.lhs, 1.0),
                 fmt_pair(&c.violation.rhs, 1.0),
                 match &c.witness {
                     Some(w) => format!(
-                        " — refuted at α = {}, point {:?} ({} ∈ {} vs {})",
+                        " — refuted at α = {}, (β̄, β̄̇) ∈ {} × {} ({} is {} vs {})",
                         w.alpha,
-                        w.point,
+                        fmt_pair(&w.sampled[0], u.length()),
+                        fmt_pair(&w.sampled[1], u.velocity()),
                         w.violation.inequality,
                         fmt_pair(&w.violation.lhs, 1.0),
                         fmt_pair(&w.violation.rhs, 1.0)
@@ -184,8 +209,25 @@ pub fn json(req: &Request, outcomes: &[ClaimOutcome]) -> String {
                     })
                 })
                 .collect();
+            let orbits: Vec<serde_json::Value> = o
+                .record
+                .tiles
+                .iter()
+                .filter_map(|t| {
+                    orbit_of(t).map(|(period, states)| {
+                        json!({
+                            "alpha": t.alpha,
+                            "periodic_orbit": {
+                                "period": period,
+                                "states": states.iter().map(|b| display_box(b, u)).collect::<Vec<_>>(),
+                            },
+                        })
+                    })
+                })
+                .collect();
             json!({
                 "name": o.name.as_str(),
+                "refuted_by_orbits": orbits,
                 "status": o.record.status,
                 "alpha_certified": o.record.alpha_certified,
                 "boxes": o.run.boxes(),
