@@ -356,6 +356,7 @@ mod tests {
             Budget {
                 max_depth: 64,
                 max_leaves: 1 << 20,
+                stop_at_first_failure: false,
             },
         );
         assert!(!t.certified());
