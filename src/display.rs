@@ -40,4 +40,3 @@ pub fn fmt_iv(x: [f64; 2], scale: f64) -> String {
     let d = d.clamp(6, 17) as usize;
     format!("[{lo:.d$}, {hi:.d$}]")
 }
-

@@ -111,12 +111,20 @@ pub fn text(req: &Request, outcomes: &[ClaimOutcome]) -> String {
             )),
             leaves
         );
-        let refuted: Vec<&TileRecord> = o.record.tiles.iter().filter(|t| orbit_of(t).is_some()).collect();
+        let refuted: Vec<&TileRecord> = o
+            .record
+            .tiles
+            .iter()
+            .filter(|t| orbit_of(t).is_some())
+            .collect();
         if !refuted.is_empty() {
             let ranges = crate::alpha::merge_tiles(
                 &refuted
                     .iter()
-                    .map(|t| crate::alpha::AlphaTile { lo: t.alpha[0], hi: t.alpha[1] })
+                    .map(|t| crate::alpha::AlphaTile {
+                        lo: t.alpha[0],
+                        hi: t.alpha[1],
+                    })
                     .collect::<Vec<_>>(),
             );
             let _ = writeln!(
@@ -132,7 +140,11 @@ pub fn text(req: &Request, outcomes: &[ClaimOutcome]) -> String {
                         .iter()
                         .map(|b| {
                             let b = display_box(b, u);
-                            format!("({:.6}, {:.6})", 0.5 * (b[0][0] + b[0][1]), 0.5 * (b[1][0] + b[1][1]))
+                            format!(
+                                "({:.6}, {:.6})",
+                                0.5 * (b[0][0] + b[0][1]),
+                                0.5 * (b[1][0] + b[1][1])
+                            )
                         })
                         .collect();
                     let _ = writeln!(

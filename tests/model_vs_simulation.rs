@@ -145,7 +145,10 @@ fn the_papers_supremum_is_violated_by_the_simulation() {
     assert!(model::energy(0.0, v) > model::energy_cap(alpha));
     let out = simulate_period(0.0, v, alpha);
     let de = model::energy(out.next.0, out.next.1) - model::energy(0.0, v);
-    assert!(de > paper + 0.5, "ΔE {de} exceeds the paper's ΔE_sup {paper}");
+    assert!(
+        de > paper + 0.5,
+        "ΔE {de} exceeds the paper's ΔE_sup {paper}"
+    );
 }
 
 /// High-precision evaluation of ΔE at a point (200-bit MPFR, far below the enclosure widths).
@@ -154,7 +157,8 @@ fn energy_loss_mpfr(h: f64, v: f64, a: f64) -> Float {
     let (h, v, a) = (f(h), f(v), f(a));
     let one = Float::with_val(200, 1);
     let half = Float::with_val(200, 0.5);
-    let inner = (one.clone() + &a) * &half - &h - v.clone() * (a.clone() + (one.clone() - &a) * &v * &half);
+    let inner =
+        (one.clone() + &a) * &half - &h - v.clone() * (a.clone() + (one.clone() - &a) * &v * &half);
     (one + a) * inner
 }
 

@@ -363,7 +363,12 @@ impl Graph {
     fn leaf_count(&self) -> u64 {
         self.covers
             .iter()
-            .map(|c| c.nodes.iter().filter(|n| matches!(n, Node::Leaf { .. })).count() as u64)
+            .map(|c| {
+                c.nodes
+                    .iter()
+                    .filter(|n| matches!(n, Node::Leaf { .. }))
+                    .count() as u64
+            })
             .sum()
     }
 
@@ -444,15 +449,21 @@ impl Graph {
         let mut history: Vec<usize> = Vec::new();
         loop {
             let transient = self.transient_leaves();
-            let results: Vec<Result<Vec<LeafId>, Violation>> =
-                transient.par_iter().map(|&id| self.successors(id)).collect();
-            let pos: HashMap<LeafId, usize> =
-                transient.iter().enumerate().map(|(i, &id)| (id, i)).collect();
+            let results: Vec<Result<Vec<LeafId>, Violation>> = transient
+                .par_iter()
+                .map(|&id| self.successors(id))
+                .collect();
+            let pos: HashMap<LeafId, usize> = transient
+                .iter()
+                .enumerate()
+                .map(|(i, &id)| (id, i))
+                .collect();
             let edges: Vec<Option<Vec<usize>>> = results
                 .iter()
                 .map(|r| {
                     r.as_ref().ok().map(|s| {
-                        let mut e: Vec<usize> = s.iter().filter_map(|id| pos.get(id).copied()).collect();
+                        let mut e: Vec<usize> =
+                            s.iter().filter_map(|id| pos.get(id).copied()).collect();
                         e.sort_unstable();
                         e.dedup();
                         e
@@ -462,9 +473,18 @@ impl Graph {
             let ranks = longest_paths(&edges);
             if std::env::var_os("IMPACTCERT_DEBUG").is_some() {
                 let nr = ranks.iter().filter(|r| r.is_none()).count();
-                eprintln!("tile [{}, {}]: {} transient, {} unranked, {} leaves", self.k.alpha.inf(), self.k.alpha.sup(), transient.len(), nr, self.leaf_count());
+                eprintln!(
+                    "tile [{}, {}]: {} transient, {} unranked, {} leaves",
+                    self.k.alpha.inf(),
+                    self.k.alpha.sup(),
+                    transient.len(),
+                    nr,
+                    self.leaf_count()
+                );
             }
-            let unranked: Vec<usize> = (0..transient.len()).filter(|&i| ranks[i].is_none()).collect();
+            let unranked: Vec<usize> = (0..transient.len())
+                .filter(|&i| ranks[i].is_none())
+                .collect();
             if unranked.is_empty() {
                 let rank_map: HashMap<LeafId, u32> = transient
                     .iter()
@@ -473,7 +493,12 @@ impl Graph {
                     .collect();
                 let returns = ranks.iter().flatten().copied().max().unwrap_or(0);
                 if returns as usize >= RANK_DIGITS.len() {
-                    return self.failure(&transient, &results, &[], "rank ≤ 61 (the format's limit)");
+                    return self.failure(
+                        &transient,
+                        &results,
+                        &[],
+                        "rank ≤ 61 (the format's limit)",
+                    );
                 }
                 return self.success(&rank_map, returns);
             }
@@ -522,7 +547,10 @@ impl Graph {
                 let chart = self.covers[ci].chart;
                 let (a, v) = self.covers[ci].nodes[n as usize].bx().sides();
                 let width = |(h, v): (I, I)| crate::interval::width(h) + crate::interval::width(v);
-                match (chart.image(a, v, self.k.alpha), chart.image(a, v, alpha_mid)) {
+                match (
+                    chart.image(a, v, self.k.alpha),
+                    chart.image(a, v, alpha_mid),
+                ) {
                     (Some(wide), Some(narrow)) => width(wide) > 2.0 * width(narrow),
                     _ => false,
                 }
@@ -577,7 +605,10 @@ impl Graph {
             .collect();
         for &i in bad {
             let (ci, n) = transient[i];
-            let Node::Leaf { bx, depth, path, .. } = self.covers[ci].nodes[n as usize] else {
+            let Node::Leaf {
+                bx, depth, path, ..
+            } = self.covers[ci].nodes[n as usize]
+            else {
                 continue;
             };
             let violation = match &results[i] {
@@ -603,10 +634,7 @@ impl Graph {
         for c in &mut covers {
             c.tree.trim_failures();
         }
-        Outcome {
-            covers,
-            returns: 0,
-        }
+        Outcome { covers, returns: 0 }
     }
 }
 
@@ -615,7 +643,10 @@ impl Graph {
 /// cycle, or to a failed node, get `None`.
 fn longest_paths(edges: &[Option<Vec<usize>>]) -> Vec<Option<u32>> {
     let n = edges.len();
-    let mut pending: Vec<usize> = edges.iter().map(|e| e.as_ref().map_or(usize::MAX, Vec::len)).collect();
+    let mut pending: Vec<usize> = edges
+        .iter()
+        .map(|e| e.as_ref().map_or(usize::MAX, Vec::len))
+        .collect();
     let mut preds: Vec<Vec<usize>> = vec![Vec::new(); n];
     for (i, e) in edges.iter().enumerate() {
         for &j in e.iter().flatten() {

@@ -124,8 +124,8 @@ impl TileProof {
         self.refuted
             || self
                 .covers
-            .iter()
-            .any(|c| c.tree.failures.iter().any(|f| f.witness.is_some()))
+                .iter()
+                .any(|c| c.tree.failures.iter().any(|f| f.witness.is_some()))
     }
 
     /// Total number of leaves.

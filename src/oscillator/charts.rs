@@ -91,7 +91,10 @@ impl Chart {
                 if gap.inf() > 0.0 {
                     h / gap
                 } else if h.inf() > 0.0 {
-                    crate::interval::iv((crate::interval::pt(h.inf()) / crate::interval::pt(gap.sup())).inf(), inf)
+                    crate::interval::iv(
+                        (crate::interval::pt(h.inf()) / crate::interval::pt(gap.sup())).inf(),
+                        inf,
+                    )
                 } else {
                     full.side(0)
                 }
