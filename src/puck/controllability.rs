@@ -4,7 +4,7 @@
 //! enclosure of the 2-norm condition number κ(C) = σ_max/σ_min of C = [B, AB, A²B, A³B].
 //!
 //! Derived (`proofs/puck.md` §5): det(B, A²B) = 16 ż*⁶ α (1 + α)² / (g² x*²), which is the
-//! paper's closed form with its z* read as ż*, although four entries of the paper's printed
+//! paper's closed form with its z* read as ż*, although five entries of the paper's printed
 //! (B, A²B) are wrong. It vanishes only for α = 0 or ż* = 0, so "w* ∈ 𝒯 − 0" is not enough: the
 //! puck at rest (ż* = 0, x* ≠ 0) is not controllable.
 //!

@@ -165,6 +165,7 @@ fn draw<DB: DrawingBackend>(
             .x_label_formatter(&|v| format!("{:.2}", 10f64.powf(*v)))
             .y_desc("certified zdot half-width, % of |zdot*|")
             .label_style(("sans-serif", 16))
+            .light_line_style(WHITE)
             .draw()
             .map_err(e)?;
     } else {
@@ -296,6 +297,7 @@ pub fn png(
         let mut enc = ::png::Encoder::new(&mut out, w, h);
         enc.set_color(::png::ColorType::Rgb);
         enc.set_depth(::png::BitDepth::Eight);
+        enc.set_compression(::png::Compression::Best);
         let mut wr = enc.write_header().map_err(|e| e.to_string())?;
         wr.write_image_data(&rgb).map_err(|e| e.to_string())?;
     }
@@ -343,10 +345,11 @@ pub fn run(
     write(&paths[2], &png)?;
     match format {
         Format::Text => {
-            print!("{table}");
+            let mut text = table;
             for p in &paths {
-                println!("wrote {}", p.display());
+                text.push_str(&format!("wrote {}\n", p.display()));
             }
+            super::cli::emit(&text);
         }
         Format::Json => {
             let doc = json!({
@@ -357,7 +360,7 @@ pub fn run(
                 })).collect::<Vec<_>>(),
                 "files": paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
             });
-            println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
+            super::cli::emit(&(serde_json::to_string_pretty(&doc).unwrap_or_default() + "\n"));
         }
     }
     Ok(0)
