@@ -69,7 +69,12 @@ pub enum Format {
 #[derive(Debug, Args)]
 pub struct VerifyArgs {
     /// Range of restitution coefficients LO,HI with 0 ≤ LO ≤ HI < 1 (a single point is LO,LO).
-    #[arg(long, value_name = "LO,HI", default_value = "0,0.3333")]
+    #[arg(
+        long,
+        value_name = "LO,HI",
+        default_value = "0,0.3333",
+        allow_hyphen_values = true
+    )]
     pub alpha_range: String,
 
     /// Comma-separated claims to prove: energy-loss, invariance, contraction (default: all).
