@@ -183,6 +183,21 @@ fn a_spectrum_outside_the_disk_fails_and_is_refuted() {
 }
 
 #[test]
+fn complex_conjugate_poles_are_placed_and_certified() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = example(
+        dir.path(),
+        &["--poles", "0.3+0.2i,0.3-0.2i,0.4,0.5", "--format", "json"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stdout(&o));
+    let s: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let rho = s["spectrum_radius"].as_f64().unwrap();
+    assert!((0.5..0.5001).contains(&rho), "{rho}");
+    let c = certificate(dir.path());
+    assert_eq!(c["claims"][3]["poles"][0], serde_json::json!([0.3, 0.2]));
+}
+
+#[test]
 fn controllability_is_certified_over_a_parameter_box() {
     let o = run(&[
         "--alpha-range",
@@ -207,7 +222,7 @@ fn controllability_is_certified_over_a_parameter_box() {
 fn bad_input_is_rejected_with_one_line_and_nothing_written() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path().to_str().unwrap();
-    let cases: [&[&str]; 12] = [
+    let cases: [&[&str]; 13] = [
         &["--alpha", "1.2"],
         &["--alpha", "0"],
         &["--alpha", "NaN"],
@@ -217,6 +232,7 @@ fn bad_input_is_rejected_with_one_line_and_nothing_written() {
         &["--poles", "0.1,0.2"],
         &["--poles", "0.1,x,0.3,0.4"],
         &["--poles", "0.3,0.3,0.3,0.1"],
+        &["--poles", "0.3+0.2i,0.1,0.2,0.4"],
         &["--alpha-range", "0.9,0.1"],
         &["--plane", "1,2,3"],
         &["--gravity", "-9.81"],

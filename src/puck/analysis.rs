@@ -18,8 +18,8 @@ use nalgebra::{Matrix4, Matrix4x2};
 /// What to compute.
 #[derive(Clone, Debug)]
 pub struct Settings {
-    /// The requested closed-loop poles.
-    pub poles: [f64; 4],
+    /// The requested closed-loop poles (re, im).
+    pub poles: [poles::Pole; 4],
     /// The juggling plane (normalized units).
     pub plane: Plane,
     /// Contraction factor λ of the containment claim.

@@ -124,7 +124,7 @@ pub fn document(a: &Analysis, display_gravity: f64) -> Value {
             "statement": "rho(A + B K) < rho_bar < 1: P > 0 and rho_bar^2 P - (A + BK)^T P (A + BK) > 0 by interval Cholesky",
             "status": status(sp.certified()),
             "poles": s.poles,
-            "method": "Kautsky-Nichols-Van Dooren method 0 (real poles)",
+            "method": "Kautsky-Nichols-Van Dooren method 0 (complex pairs as real 2 x 2 blocks)",
             "k": sp.k,
             "eigenvector_condition": sp.eigenvector_condition,
             "computed_spectrum": sp.computed.iter().map(|&(re, im)| [re, im]).collect::<Vec<_>>(),

@@ -4,6 +4,7 @@
 
 use super::analysis::{self, Analysis, Settings};
 use super::containment::Plane;
+use super::poles::{format_pole, parse_pole, Pole};
 use super::task::{ParamBox, Task, UStar};
 use crate::cli::Format;
 use crate::error::Error;
@@ -57,7 +58,8 @@ pub struct PuckArgs {
     )]
     pub apex: f64,
 
-    /// The four real closed-loop poles of A + B K_Λ, comma separated (each used at most twice).
+    /// The four closed-loop poles of A + B K_Λ, comma separated: real (0.3, at most twice) or
+    /// complex conjugate pairs (0.3+0.2i,0.3-0.2i).
     #[arg(
         long,
         value_name = "L1,L2,L3,L4",
@@ -153,6 +155,44 @@ pub struct PuckArgs {
     pub sweep_alphas: String,
 }
 
+/// Parses `--poles`: four poles, real (`0.3`) or complex (`0.3+0.2i`, with its conjugate).
+pub fn parse_poles(s: &str) -> Result<[Pole; 4], Error> {
+    let v: Vec<Pole> = s
+        .split(',')
+        .map(|p| {
+            let q = parse_pole(p).filter(|q| q[0].is_finite() && q[1].is_finite());
+            q.ok_or_else(|| {
+                Error::input(format!(
+                    "--poles: '{}' is not a finite real or complex number (e.g. 0.3 or 0.3+0.2i)",
+                    p.trim()
+                ))
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    let poles: [Pole; 4] = v.try_into().map_err(|v: Vec<Pole>| {
+        Error::input(format!("--poles: expected 4 poles, got {}", v.len()))
+    })?;
+    for &p in &poles {
+        if p[1] == 0.0 && poles.iter().filter(|&&q| q == p).count() > 2 {
+            return Err(Error::input(format!(
+                "--poles: {} is repeated more than twice (rank B = 2 allows at most two)",
+                p[0]
+            )));
+        }
+        if p[1] != 0.0
+            && (poles.iter().filter(|&&q| q == p).count() != 1
+                || poles.iter().filter(|&&q| q == [p[0], -p[1]]).count() != 1)
+        {
+            return Err(Error::input(format!(
+                "--poles: {} must appear once, with its conjugate {}",
+                format_pole(p),
+                format_pole([p[0], -p[1]])
+            )));
+        }
+    }
+    Ok(poles)
+}
+
 /// Parses a comma-separated list of finite numbers.
 pub fn parse_list(flag: &str, s: &str) -> Result<Vec<f64>, Error> {
     s.split(',')
@@ -232,18 +272,7 @@ pub fn parse_request(a: &PuckArgs) -> Result<Request, Error> {
     check_positive("--x", a.x)?;
     check_positive("--apex", a.apex)?;
     check_positive("--gravity", a.gravity)?;
-    let poles = parse_list("--poles", &a.poles)?;
-    let poles: [f64; 4] = poles.try_into().map_err(|v: Vec<f64>| {
-        Error::input(format!("--poles: expected 4 real poles, got {}", v.len()))
-    })?;
-    if let Some(&p) = poles
-        .iter()
-        .find(|&&p| poles.iter().filter(|&&q| q == p).count() > 2)
-    {
-        return Err(Error::input(format!(
-            "--poles: {p} is repeated more than twice (rank B = 2 allows at most two)"
-        )));
-    }
+    let poles = parse_poles(&a.poles)?;
     let plane = match &a.plane {
         None => default_plane(a.x, a.apex),
         Some(s) => {
@@ -373,6 +402,18 @@ pub fn text(r: &Request, a: &Analysis, doc: &serde_json::Value) -> String {
         "puck juggler: α = {}, x* = {}, h = {} (ż* = −{:.6} in normalized units g = 1; display g = {}); plane x ∈ [{}, {}], z ∈ [{}, {}]",
         t.alpha, t.x, t.h, zd, r.gravity, r.settings.plane.x[0], r.settings.plane.x[1], r.settings.plane.z[0], r.settings.plane.z[1]
     );
+    if r.gravity != 1.0 {
+        let sg = r.gravity.sqrt();
+        let _ = writeln!(
+            s,
+            "in your units (g = {}): ż* = −{:.6}, u₁* = {:.6} (flight time), u₂* = {:.6}; multiply normalized velocities by √g = {:.6}, divide normalized times by it",
+            r.gravity,
+            zd * sg,
+            2.0 * zd / sg,
+            (1.0 - t.alpha) / (1.0 + t.alpha) * zd * sg,
+            sg
+        );
+    }
     let claims = doc["claims"].as_array().cloned().unwrap_or_default();
     let st = |i: usize| claims.get(i).is_some_and(|c| c["status"] == "certified");
     let fp = &a.fixed_point;

@@ -8,10 +8,18 @@
 //! Sⱼ = null(U₁ᵀ(A − λⱼ I)); choose xⱼ ∈ Sⱼ, one at a time, as the projection onto Sⱼ of a unit
 //! vector orthogonal to the other eigenvectors, sweeping until X = [x₁ … x₄] is well conditioned;
 //! then A + B K = X Λ X⁻¹ gives K = Z⁻¹ U₀ᵀ (X Λ X⁻¹ − A). A well-conditioned X makes the
-//! spectrum insensitive to perturbations of K and keeps K small (Kautsky et al., Thm. 3). Poles
-//! must be real, each of multiplicity at most rank B = 2.
+//! spectrum insensitive to perturbations of K and keeps K small (Kautsky et al., Thm. 3). A real
+//! pole may appear at most rank B = 2 times. A complex pair a ± ib (b > 0, given with its
+//! conjugate, not repeated) takes two real columns (x_r, x_i) of X with
+//! A_cl (x_r + i x_i) = (a + ib)(x_r + i x_i), i.e. the real block [[a, b], [−b, a]] of Λ; its
+//! admissible set is the real null space of [[U₁ᵀ(A − aI), b U₁ᵀ], [−b U₁ᵀ, U₁ᵀ(A − aI)]]
+//! acting on (x_r, x_i), and the sweep projects onto it the pair of unit vectors orthogonal to
+//! the other columns.
 
-use nalgebra::{Matrix2x4, Matrix4, Matrix4x2, SymmetricEigen, Vector4};
+use nalgebra::{Matrix2x4, Matrix4, Matrix4x2, SMatrix, SymmetricEigen, Vector4};
+
+/// A pole (re, im).
+pub type Pole = [f64; 2];
 
 /// Why a spectrum could not be placed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -19,9 +27,12 @@ pub enum PlaceError {
     /// B does not have rank 2.
     #[error("B is rank deficient")]
     RankDeficientB,
-    /// A pole is repeated more than twice.
+    /// A real pole is repeated more than twice.
     #[error("pole {0} is repeated more than rank B = 2 times")]
     Multiplicity(f64),
+    /// A complex pole without its conjugate, or a repeated complex pair.
+    #[error("complex pole {0}{1:+}i must appear once, with its conjugate")]
+    Conjugate(f64, f64),
     /// The eigenvector matrix is singular (the pair is not controllable enough).
     #[error("the closed-loop eigenvector matrix is singular")]
     Singular,
@@ -36,28 +47,60 @@ pub struct Placement {
     pub eigenvector_condition: f64,
 }
 
-/// The eigenvectors of a symmetric matrix for its `n` smallest eigenvalues, as columns.
-fn smallest_eigenvectors(m: Matrix4<f64>, n: usize) -> Vec<Vector4<f64>> {
-    let e = SymmetricEigen::new(m);
-    let mut idx: Vec<usize> = (0..4).collect();
-    idx.sort_by(|&i, &j| e.eigenvalues[i].total_cmp(&e.eigenvalues[j]));
-    idx.iter()
-        .take(n)
-        .map(|&i| e.eigenvectors.column(i).into_owned())
-        .collect()
+/// The eigenvectors of a symmetric N × N matrix for its `n` smallest eigenvalues, as columns.
+macro_rules! smallest_eigenvectors {
+    ($name:ident, $n:literal) => {
+        fn $name(m: SMatrix<f64, $n, $n>, n: usize) -> Vec<SMatrix<f64, $n, 1>> {
+            let e = SymmetricEigen::new(m);
+            let mut idx: Vec<usize> = (0..$n).collect();
+            idx.sort_by(|&i, &j| e.eigenvalues[i].total_cmp(&e.eigenvalues[j]));
+            idx.iter()
+                .take(n)
+                .map(|&i| e.eigenvectors.column(i).into_owned())
+                .collect()
+        }
+    };
+}
+smallest_eigenvectors!(smallest_eigenvectors, 4);
+smallest_eigenvectors!(smallest_eigenvectors8, 8);
+
+/// One block of Λ: a real pole (one column of X) or a complex pair (two columns).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Slot {
+    Real(f64),
+    Pair(f64, f64),
 }
 
-/// Places the real poles `poles` for the pair (A, B) (module doc).
+/// Groups the poles into slots (real poles in the given order, then each pair once).
+fn slots(poles: &[Pole; 4]) -> Result<Vec<Slot>, PlaceError> {
+    let mut out = Vec::new();
+    for &[re, im] in poles {
+        if im == 0.0 {
+            if poles.iter().filter(|p| **p == [re, 0.0]).count() > 2 {
+                return Err(PlaceError::Multiplicity(re));
+            }
+            out.push(Slot::Real(re));
+        } else {
+            let same = poles.iter().filter(|p| **p == [re, im]).count();
+            let conj = poles.iter().filter(|p| **p == [re, -im]).count();
+            if same != 1 || conj != 1 {
+                return Err(PlaceError::Conjugate(re, im));
+            }
+            if im > 0.0 {
+                out.push(Slot::Pair(re, im));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Places the spectrum `poles` for the pair (A, B) (module doc).
 pub fn place(
     a: &Matrix4<f64>,
     b: &Matrix4x2<f64>,
-    poles: &[f64; 4],
+    poles: &[Pole; 4],
 ) -> Result<Placement, PlaceError> {
-    for &p in poles {
-        if poles.iter().filter(|&&q| q == p).count() > 2 {
-            return Err(PlaceError::Multiplicity(p));
-        }
-    }
+    let slots = slots(poles)?;
     let qr = b.qr();
     let u0 = qr.q();
     let z = qr.r();
@@ -65,43 +108,137 @@ pub fn place(
         return Err(PlaceError::RankDeficientB);
     }
     // U₁: the eigenvectors of U₀U₀ᵀ for eigenvalue 0.
-    let u1 = smallest_eigenvectors(u0 * u0.transpose(), 2);
-    let u1 = nalgebra::Matrix4x2::from_columns(&u1);
-    let bases: Vec<[Vector4<f64>; 2]> = poles
+    let u1 = Matrix4x2::from_columns(&smallest_eigenvectors(u0 * u0.transpose(), 2));
+    let u1t = u1.transpose();
+    // Admissible sets: real slots, a 4 × 2 basis; pairs, an 8 × 4 basis of (x_r, x_i).
+    let real_basis = |l: f64| {
+        let m = u1t * (a - Matrix4::identity() * l);
+        let v = smallest_eigenvectors(m.transpose() * m, 2);
+        [v[0], v[1]]
+    };
+    let pair_basis = |re: f64, im: f64| {
+        let d = u1t * (a - Matrix4::identity() * re);
+        let mut m = SMatrix::<f64, 4, 8>::zeros();
+        m.fixed_view_mut::<2, 4>(0, 0).copy_from(&d);
+        m.fixed_view_mut::<2, 4>(0, 4).copy_from(&(u1t * im));
+        m.fixed_view_mut::<2, 4>(2, 0).copy_from(&(u1t * -im));
+        m.fixed_view_mut::<2, 4>(2, 4).copy_from(&d);
+        smallest_eigenvectors8(m.transpose() * m, 4)
+    };
+    let mut x = Matrix4::zeros();
+    let mut lambda = Matrix4::zeros();
+    let mut col = 0;
+    let mut reals_seen: Vec<f64> = Vec::new();
+    for slot in &slots {
+        match *slot {
+            Slot::Real(l) => {
+                let earlier = reals_seen.iter().filter(|&&q| q == l).count();
+                reals_seen.push(l);
+                x.set_column(col, &real_basis(l)[earlier.min(1)]);
+                lambda[(col, col)] = l;
+                col += 1;
+            }
+            Slot::Pair(re, im) => {
+                let n = pair_basis(re, im)[0];
+                x.set_column(col, &n.fixed_rows::<4>(0).into_owned());
+                x.set_column(col + 1, &n.fixed_rows::<4>(4).into_owned());
+                lambda[(col, col)] = re;
+                lambda[(col, col + 1)] = im;
+                lambda[(col + 1, col)] = -im;
+                lambda[(col + 1, col + 1)] = re;
+                col += 2;
+            }
+        }
+    }
+    let real_bases: Vec<Option<[Vector4<f64>; 2]>> = slots
         .iter()
-        .map(|&l| {
-            let m = u1.transpose() * (a - Matrix4::identity() * l);
-            let v = smallest_eigenvectors(m.transpose() * m, 2);
-            [v[0], v[1]]
+        .map(|s| match *s {
+            Slot::Real(l) => Some(real_basis(l)),
+            Slot::Pair(..) => None,
         })
         .collect();
-    let mut x = Matrix4::zeros();
-    for (j, basis) in bases.iter().enumerate() {
-        let earlier = (0..j).filter(|&k| poles[k] == poles[j]).count();
-        x.set_column(j, &basis[earlier.min(1)]);
-    }
+    let pair_bases: Vec<Option<Vec<SMatrix<f64, 8, 1>>>> = slots
+        .iter()
+        .map(|s| match *s {
+            Slot::Pair(re, im) => Some(pair_basis(re, im)),
+            Slot::Real(_) => None,
+        })
+        .collect();
     for _sweep in 0..60 {
-        for (j, &[s0, s1]) in bases.iter().enumerate() {
-            let mut others = x;
-            others.set_column(j, &Vector4::zeros());
-            let y = smallest_eigenvectors(others * others.transpose(), 1)[0];
-            let proj = s0 * s0.dot(&y) + s1 * s1.dot(&y);
-            let n = proj.norm();
-            if n > 1e-12 {
-                x.set_column(j, &(proj / n));
+        let mut col = 0;
+        for (k, slot) in slots.iter().enumerate() {
+            match (slot, &real_bases[k], &pair_bases[k]) {
+                (Slot::Real(_), Some([s0, s1]), _) => {
+                    let mut others = x;
+                    others.set_column(col, &Vector4::zeros());
+                    let y = smallest_eigenvectors(others * others.transpose(), 1)[0];
+                    let proj = s0 * s0.dot(&y) + s1 * s1.dot(&y);
+                    let n = proj.norm();
+                    if n > 1e-12 {
+                        x.set_column(col, &(proj / n));
+                    }
+                    col += 1;
+                }
+                (Slot::Pair(..), _, Some(basis)) => {
+                    let mut others = x;
+                    others.set_column(col, &Vector4::zeros());
+                    others.set_column(col + 1, &Vector4::zeros());
+                    let y = smallest_eigenvectors(others * others.transpose(), 2);
+                    let mut target = SMatrix::<f64, 8, 1>::zeros();
+                    target.fixed_rows_mut::<4>(0).copy_from(&y[0]);
+                    target.fixed_rows_mut::<4>(4).copy_from(&y[1]);
+                    let proj = basis.iter().fold(SMatrix::<f64, 8, 1>::zeros(), |acc, v| {
+                        acc + v * v.dot(&target)
+                    });
+                    let n = proj.norm();
+                    if n > 1e-12 {
+                        let proj = proj / n;
+                        x.set_column(col, &proj.fixed_rows::<4>(0).into_owned());
+                        x.set_column(col + 1, &proj.fixed_rows::<4>(4).into_owned());
+                    }
+                    col += 2;
+                }
+                _ => col += 1,
             }
         }
     }
     let xinv = x.try_inverse().ok_or(PlaceError::Singular)?;
-    let lambda = Matrix4::from_diagonal(&Vector4::from_column_slice(poles));
     let target = x * lambda * xinv;
     let zinv = z.try_inverse().ok_or(PlaceError::RankDeficientB)?;
     let k = zinv * u0.transpose() * (target - a);
     let sv = x.singular_values();
+    if !(sv.min() > 0.0 && k.iter().all(|v| v.is_finite())) {
+        return Err(PlaceError::Singular);
+    }
     Ok(Placement {
         k,
         eigenvector_condition: sv.max() / sv.min(),
     })
+}
+
+/// A pole as text: `0.3`, `0.3+0.2i`, `0.3-0.2i`.
+pub fn format_pole(p: Pole) -> String {
+    if p[1] == 0.0 {
+        format!("{}", p[0])
+    } else {
+        format!("{}{:+}i", p[0], p[1])
+    }
+}
+
+/// Parses a pole written as `RE`, `RE+IMi` or `RE-IMi` (also `IMi`).
+pub fn parse_pole(s: &str) -> Option<Pole> {
+    let s = s.trim();
+    let Some(body) = s.strip_suffix('i') else {
+        return s.parse().ok().map(|re| [re, 0.0]);
+    };
+    let bytes = body.as_bytes();
+    let split = (1..bytes.len())
+        .rev()
+        .find(|&k| (bytes[k] == b'+' || bytes[k] == b'-') && !matches!(bytes[k - 1], b'e' | b'E'));
+    match split {
+        Some(k) => Some([body[..k].parse().ok()?, body[k..].parse().ok()?]),
+        None => Some([0.0, body.parse().ok()?]),
+    }
 }
 
 /// The floating-point spectrum of a real 4 × 4 matrix, as (re, im) pairs sorted by modulus.
@@ -132,29 +269,57 @@ mod tests {
         )
     }
 
+    fn real(p: [f64; 4]) -> [Pole; 4] {
+        p.map(|x| [x, 0.0])
+    }
+
     #[test]
-    fn places_distinct_and_double_real_poles() {
+    fn places_real_double_and_complex_poles() {
         let (a, b) = pair();
-        for poles in [[0.2, 0.3, 0.4, 0.5], [0.3, 0.3, -0.2, 0.6]] {
+        let cases = [
+            real([0.2, 0.3, 0.4, 0.5]),
+            real([0.3, 0.3, -0.2, 0.6]),
+            [[0.3, 0.2], [0.3, -0.2], [0.1, 0.0], [-0.4, 0.0]],
+            [[0.5, 0.3], [0.1, -0.6], [0.5, -0.3], [0.1, 0.6]],
+        ];
+        for poles in cases {
             let p = place(&a, &b, &poles).unwrap();
             let ev = spectrum(&(a + b * p.k));
-            let mut want = poles.to_vec();
-            want.sort_by(|x, y| x.abs().total_cmp(&y.abs()).then(x.total_cmp(y)));
-            for ((re, im), w) in ev.iter().zip(&want) {
-                assert!(
-                    (re - w).abs() < 1e-6 && im.abs() < 1e-6,
-                    "{ev:?} vs {want:?}"
-                );
+            for want in poles {
+                let hit = ev
+                    .iter()
+                    .any(|&(re, im)| (re - want[0]).abs() < 1e-6 && (im - want[1]).abs() < 1e-6);
+                assert!(hit, "{want:?} not in {ev:?}");
             }
         }
     }
 
     #[test]
-    fn triple_poles_are_refused() {
+    fn bad_spectra_are_refused() {
         let (a, b) = pair();
         assert_eq!(
-            place(&a, &b, &[0.3, 0.3, 0.3, 0.1]).unwrap_err(),
+            place(&a, &b, &real([0.3, 0.3, 0.3, 0.1])).unwrap_err(),
             PlaceError::Multiplicity(0.3)
         );
+        assert_eq!(
+            place(&a, &b, &[[0.3, 0.2], [0.3, 0.2], [0.1, 0.0], [0.2, 0.0]]).unwrap_err(),
+            PlaceError::Conjugate(0.3, 0.2)
+        );
+        assert_eq!(
+            place(&a, &b, &[[0.3, 0.2], [0.1, 0.0], [0.1, 0.0], [0.2, 0.0]]).unwrap_err(),
+            PlaceError::Conjugate(0.3, 0.2)
+        );
+    }
+
+    #[test]
+    fn poles_parse_and_print() {
+        assert_eq!(parse_pole("0.3"), Some([0.3, 0.0]));
+        assert_eq!(parse_pole("0.3+0.2i"), Some([0.3, 0.2]));
+        assert_eq!(parse_pole(" -0.3-0.2i"), Some([-0.3, -0.2]));
+        assert_eq!(parse_pole("1e-1+2e-1i"), Some([0.1, 0.2]));
+        assert_eq!(parse_pole("0.5i"), Some([0.0, 0.5]));
+        assert_eq!(parse_pole("x"), None);
+        assert_eq!(format_pole([0.3, -0.2]), "0.3-0.2i");
+        assert_eq!(parse_pole(&format_pole([0.25, 0.5])), Some([0.25, 0.5]));
     }
 }

@@ -44,7 +44,7 @@ impl Failure {
             Failure::Approach => "puck does not approach the bar",
             Failure::Domain => "x <= 0",
             Failure::Plane => "leaves the juggling plane",
-            Failure::NoConvergence => "does not converge",
+            Failure::NoConvergence => "does not converge within 2000 impacts",
         }
     }
 }

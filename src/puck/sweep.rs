@@ -7,6 +7,7 @@
 
 use super::analysis::{self, Settings};
 use super::cli::{default_plane, Request};
+use super::poles::{format_pole, Pole};
 use super::task::Task;
 use crate::cli::Format;
 use crate::error::Error;
@@ -16,13 +17,22 @@ use serde_json::json;
 use std::fmt::Write;
 use std::path::Path;
 
-/// The spectra of the small search (besides `--poles`).
-pub const CANDIDATES: [[f64; 4]; 4] = [
-    [0.05, 0.1, 0.15, 0.2],
-    [0.2, 0.3, 0.4, 0.5],
-    [0.5, 0.6, 0.7, 0.8],
-    [-0.3, -0.1, 0.1, 0.3],
+/// The spectra of the small search (besides `--poles`), as (re, im).
+pub const CANDIDATES: [[Pole; 4]; 5] = [
+    [[0.05, 0.0], [0.1, 0.0], [0.15, 0.0], [0.2, 0.0]],
+    [[0.2, 0.0], [0.3, 0.0], [0.4, 0.0], [0.5, 0.0]],
+    [[0.5, 0.0], [0.6, 0.0], [0.7, 0.0], [0.8, 0.0]],
+    [[-0.3, 0.0], [-0.1, 0.0], [0.1, 0.0], [0.3, 0.0]],
+    [[0.2, 0.2], [0.2, -0.2], [0.1, 0.0], [0.3, 0.0]],
 ];
+
+/// A spectrum as text.
+pub fn format_poles(p: &[Pole; 4]) -> String {
+    p.iter()
+        .map(|&q| format_pole(q))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
 
 /// Leaf budget of one radius attempt in the sweep.
 pub const SWEEP_MAX_LEAVES: u64 = 1 << 13;
@@ -41,7 +51,7 @@ pub struct Cell {
     /// The best certified ż half-width (%) over `--poles` and `CANDIDATES`, and its spectrum.
     pub best_percent: f64,
     /// The spectrum that achieved `best_percent`.
-    pub best_poles: [f64; 4],
+    pub best_poles: [Pole; 4],
 }
 
 fn certified_percent(t: Task, s: &Settings) -> f64 {
@@ -112,7 +122,7 @@ pub fn csv(cells: &[Cell]) -> String {
             c.alpha,
             c.default_percent,
             c.best_percent,
-            c.best_poles.map(|p| p.to_string()).join(" ")
+            format_poles(&c.best_poles)
         );
     }
     s
@@ -126,7 +136,7 @@ fn draw<DB: DrawingBackend>(
     cells: &[Cell],
     ratios: &[f64],
     alphas: &[f64],
-    poles: &[f64; 4],
+    poles: &[Pole; 4],
     text: bool,
 ) -> Result<(), String> {
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
@@ -148,8 +158,8 @@ fn draw<DB: DrawingBackend>(
         builder
             .caption(
                 format!(
-                    "Certified attraction half-width along zdot (% of |zdot*|), solid: poles {:?}, dashed: best of a small search",
-                    poles
+                    "Certified attraction half-width along zdot (% of |zdot*|), solid: poles {}, dashed: best of a small search",
+                    format_poles(poles)
                 ),
                 ("sans-serif", 20),
             )
@@ -265,7 +275,7 @@ pub fn svg(
     cells: &[Cell],
     ratios: &[f64],
     alphas: &[f64],
-    poles: &[f64; 4],
+    poles: &[Pole; 4],
 ) -> Result<Vec<u8>, String> {
     let text = font_registered();
     let mut s = String::new();
@@ -282,7 +292,7 @@ pub fn png(
     cells: &[Cell],
     ratios: &[f64],
     alphas: &[f64],
-    poles: &[f64; 4],
+    poles: &[Pole; 4],
 ) -> Result<Vec<u8>, String> {
     let text = font_registered();
     let (w, h) = SIZE;
@@ -356,7 +366,7 @@ pub fn run(
                 "cells": cells.iter().map(|c| json!({
                     "x_over_h": c.ratio, "alpha": c.alpha,
                     "default_zdot_halfwidth_percent": c.default_percent,
-                    "best_zdot_halfwidth_percent": c.best_percent, "best_poles": c.best_poles,
+                    "best_zdot_halfwidth_percent": c.best_percent, "best_poles": format_poles(&c.best_poles),
                 })).collect::<Vec<_>>(),
                 "files": paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
             });
