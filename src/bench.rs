@@ -39,7 +39,7 @@ pub fn measure(repeat: usize) -> (Vec<ClaimBench>, f64) {
             alpha_splittable: true,
         },
         min_alpha_width: 1.0 / 16777216.0,
-        max_tiles: 4096,
+        max_tiles: 65536,
         max_total_boxes: 1 << 24,
     };
     let mut best: Vec<ClaimBench> = Vec::new();

@@ -127,7 +127,7 @@ pub struct VerifyArgs {
     pub max_boxes: u64,
 
     /// Maximum number of α tiles proved per claim.
-    #[arg(long, value_name = "N", default_value_t = 4096)]
+    #[arg(long, value_name = "N", default_value_t = 65536)]
     pub max_tiles: usize,
 
     /// No more α splits for a claim once its proofs so far hold this many boxes in all; the
