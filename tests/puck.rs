@@ -107,6 +107,7 @@ fn the_example_is_certified_and_summarized_in_json() {
     let leaves = impactcert::puck::tree::leaves(root, ct["tree"].as_str().unwrap()).unwrap();
     assert_eq!(leaves.len() as u64, ct["leaves"].as_u64().unwrap());
     assert!(leaves.iter().all(|(_, l)| *l == b'o' || *l == b'c'));
+    recheck(&c);
 }
 
 #[test]
@@ -282,4 +283,96 @@ fn help_explains_units_and_defaults() {
     assert!(h.contains("normalized units g = 1"));
     assert!(h.contains("[0, 2x*] × [−h/2, 3h/2]"));
     assert!(h.contains("--sweep"));
+}
+
+/// Re-checks a certificate from its JSON alone, following `proofs/puck-certificate-format.md`
+/// (with the prover's own interval routines: this tests that the certificate carries everything
+/// the format page says a checker needs, not the routines themselves).
+fn recheck(c: &serde_json::Value) {
+    use impactcert::interval::{pt, I};
+    use impactcert::puck::containment::{self, Plane, Setup};
+    use impactcert::puck::{controllability, imatrix, jacobian, lyapunov, task, tree};
+    let f = |v: &serde_json::Value| v.as_f64().unwrap();
+    let m4 = |v: &serde_json::Value| -> [[f64; 4]; 4] {
+        std::array::from_fn(|i| std::array::from_fn(|j| f(&v[i][j])))
+    };
+    let p = &c["parameters"];
+    let (alpha, x, h) = (f(&p["alpha"]), f(&p["x"]), f(&p["h"]));
+    let pbox = task::ParamBox::point(task::Task { alpha, x, h });
+    let lin = jacobian::linearize(&pbox, task::UStar::Derived);
+    // spectrum
+    let sp = &c["claims"][3];
+    let k: [[f64; 4]; 2] = std::array::from_fn(|i| std::array::from_fn(|j| f(&sp["k"][i][j])));
+    let bk = imatrix::mul(&lin.b, &imatrix::from_f64(&k));
+    let a_cl: [[I; 4]; 4] =
+        std::array::from_fn(|i| std::array::from_fn(|j| lin.a[i][j] + bk[i][j]));
+    let rho = f(&sp["rho_bar"]);
+    assert!(rho < 1.0 && lyapunov::check_bound(&a_cl, &m4(&sp["p"]), rho));
+    // controllability at the point
+    let cm = controllability::controllability_matrix(&lin.a, &lin.b);
+    assert!(!controllability::minor(&cm).contains(0.0));
+    // containment
+    let ct = &c["claims"][4];
+    let r = f(&ct["r"]);
+    let [al, xi, hi] = pbox.sides();
+    let setup = Setup {
+        alpha: al,
+        w_star: task::w_star(xi, hi),
+        u_star: task::u_star(al, hi, task::UStar::Derived),
+        k,
+        l: m4(&ct["l"]),
+        lambda: f(&ct["lambda"]),
+        r,
+        plane: Plane {
+            x: [f(&ct["plane"]["x"][0]), f(&ct["plane"]["x"][1])],
+            z: [f(&ct["plane"]["z"][0]), f(&ct["plane"]["z"][1])],
+        },
+        max_depth: 64,
+    };
+    assert!(containment::check_set(&setup).is_empty());
+    let leaves = tree::leaves(containment::root(r), ct["tree"].as_str().unwrap()).unwrap();
+    assert_eq!(leaves.len() as u64, ct["leaves"].as_u64().unwrap());
+    for (b, letter) in leaves {
+        let eta = b.sides();
+        match letter {
+            b'o' => assert!(containment::norm2(&eta).inf() > pt(r).sqr().sup()),
+            b'c' => {
+                let y = containment::from_eta(&setup.l, &eta);
+                assert!(containment::check_box(&setup, &y).is_none(), "{b:?}");
+            }
+            other => panic!("leaf letter {}", other as char),
+        }
+    }
+}
+
+#[test]
+fn the_committed_certificate_rechecks_from_its_json() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("certificates/puck_0.7_11_31.json");
+    let c: serde_json::Value = serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap();
+    recheck(&c);
+}
+
+#[test]
+fn the_committed_certificate_regenerates_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = run(&[
+        "--alpha",
+        "0.7",
+        "--x",
+        "11",
+        "--apex",
+        "31",
+        "--poles",
+        "0.2,0.3,0.4,0.5",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0));
+    let fresh = std::fs::read(dir.path().join("puck_0.7_11_31.json")).unwrap();
+    let committed = Path::new(env!("CARGO_MANIFEST_DIR")).join("certificates/puck_0.7_11_31.json");
+    assert!(
+        fresh == std::fs::read(committed).unwrap(),
+        "certificates/puck_0.7_11_31.json is stale: regenerate it with \
+         impactcert puck --alpha 0.7 --x 11 --apex 31 --poles 0.2,0.3,0.4,0.5 --out certificates"
+    );
 }
