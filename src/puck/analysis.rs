@@ -273,7 +273,9 @@ pub fn analyse(t: Task, s: &Settings, progress: &crate::prover::Progress) -> Ana
                 k: sp.k,
                 plane: s.plane,
             };
-            l.outer_estimate(1e-4 * zdot.abs(), 1.0)
+            let o = l.outer_estimate(1e-4 * zdot.abs(), 1.0);
+            progress.advance(0.0);
+            o
         }
         _ => None,
     };

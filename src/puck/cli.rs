@@ -630,7 +630,12 @@ pub fn run(args: &PuckArgs) -> Result<i32, Error> {
     if let Some((ratios, alphas)) = sweep {
         return pool.install(|| super::sweep::run(&req, &ratios, &alphas, &args.out, args.format));
     }
-    let progress = Progress::new(0.0, 32, "impactcert puck");
+    // About 5 attempts to bracket the radius, then the bisections, then the outer estimate.
+    let progress = Progress::new(
+        0.0,
+        6 + req.settings.bisection_steps as usize,
+        "impactcert puck",
+    );
     let a = pool.install(|| analysis::analyse(req.task, &req.settings, &progress));
     progress.finish();
     let doc = super::certificate::document(&a, req.gravity);
