@@ -15,7 +15,8 @@
 use crate::model::{closed as c, first as f};
 use crate::num::{Deg, Dual, Num, Q, VARS};
 use rug::Rational;
-use std::sync::OnceLock;
+use std::collections::BTreeMap;
+use std::sync::{Mutex, OnceLock};
 
 /// An identity L(x) = R(x) (module doc) evaluable over any number type.
 pub trait Identity {
@@ -27,7 +28,7 @@ pub trait Identity {
 pub struct ModelIdentity(pub usize);
 
 /// How many model identities there are.
-pub const COUNT: usize = 22;
+pub const COUNT: usize = 24;
 
 fn n<T: Num>(k: i64) -> T {
     T::int(k)
@@ -148,13 +149,56 @@ impl Identity for ModelIdentity {
                 f1().0,
                 c::image_height_from_guard(h(), v(), a()),
             ),
-            _ => (
+            21 => (
                 "g(σ + 2(1 − v), v) = σ/2",
                 c::guard(c::flight_height(t(), v()), v()),
                 t() / n(2),
             ),
+            22 => (
+                "flight chart: E = σ + (v − 2)²/2",
+                c::energy(c::flight_height(t(), v()), v()),
+                c::flight_energy(t(), v()),
+            ),
+            _ => (
+                "F^T velocity = v − 2",
+                f::flight_return(t(), v()).1,
+                c::flight_velocity(v()),
+            ),
         }
     }
+}
+
+/// Entry `entry` (row-major) of DP = −αA_{2K} for P = `closed::return_map` with period K, as a
+/// derivative (dual numbers) in x = (β̄, v, α).
+pub struct ReturnJacobian {
+    /// K.
+    pub period: u32,
+    /// 0..4: ∂P₁/∂β̄, ∂P₁/∂v, ∂P₂/∂β̄, ∂P₂/∂v.
+    pub entry: usize,
+}
+
+impl Identity for ReturnJacobian {
+    fn eval<T: Num>(&self, x: [T; VARS]) -> (&'static str, T, T) {
+        let [h, v, a] = x;
+        let (row, col) = (self.entry / 2 % 2, self.entry % 2);
+        let d = |x: T, i| if i == col { Dual::var(x) } else { Dual::cst(x) };
+        let p = c::return_map(self.period, d(h, 0), d(v, 1), Dual::cst(a.clone()));
+        let p = if row == 0 { p.0 } else { p.1 };
+        let j = c::return_jacobian(self.period, a)[row][col].clone();
+        ("DP = −αA_2K", p.d, j)
+    }
+}
+
+/// Establishes DP = −αA_{2K} for the period K (every entry), once per process and K.
+pub fn return_jacobian(period: u32) -> Result<(), String> {
+    static DONE: Mutex<BTreeMap<u32, Result<(), String>>> = Mutex::new(BTreeMap::new());
+    let mut done = DONE.lock().unwrap_or_else(|e| e.into_inner());
+    let proof = || {
+        (0..4)
+            .try_for_each(|entry| establish(&ReturnJacobian { period, entry }).map(drop))
+            .map_err(|e| format!("K = {period}: {e}"))
+    };
+    done.entry(period).or_insert_with(proof).clone()
 }
 
 /// Refuse grids larger than this (a sign that a degree bound blew up).

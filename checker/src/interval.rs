@@ -132,6 +132,28 @@ impl I {
         }
     }
 
+    /// {min(x, y)} = [min(lo), min(hi)] (exact: min is monotone in both arguments).
+    pub fn min(&self, y: &I) -> I {
+        -(-self.clone()).max(&-y.clone())
+    }
+
+    /// X ⊆ Y (both non-empty).
+    pub fn within(&self, y: &I) -> bool {
+        matches!((&self.0, &y.0), (Some((a, b)), Some((c, d))) if c <= a && b <= d)
+    }
+
+    /// The point interval of the lower (`up` false) or upper endpoint; empty if X is.
+    pub fn end(&self, up: bool) -> I {
+        let e = if up { self.sup() } else { self.inf() };
+        e.cloned().map(I::point).unwrap_or(I::EMPTY)
+    }
+
+    /// The smallest binary64 interval [lo, hi] ⊇ X (None if X is empty).
+    pub fn outer(&self) -> Option<[f64; 2]> {
+        let (a, b) = self.0.as_ref()?;
+        Some([a.to_f64_round(Round::Down), b.to_f64_round(Round::Up)])
+    }
+
     /// {|x|}: X itself if lo ≥ 0, −X if hi ≤ 0, else [0, max(−lo, hi)] (exact).
     pub fn abs(&self) -> I {
         match &self.0 {

@@ -102,6 +102,8 @@ pub struct Stats {
     pub refined: u64,
     /// Witnesses of failed tiles confirmed.
     pub witnesses: u64,
+    /// Periodic orbits of refuted tiles confirmed.
+    pub orbits: u64,
 }
 
 /// One claim of a valid certificate.
@@ -113,25 +115,41 @@ pub struct ClaimSummary {
     pub certified: bool,
     /// The certified α ranges.
     pub alpha_certified: Vec<[f64; 2]>,
+    /// The α ranges of failed tiles refuted by validated periodic orbits.
+    pub refuted: Vec<[f64; 2]>,
+    /// The periods of those orbits.
+    pub periods: Vec<u32>,
 }
 
 impl ClaimSummary {
-    /// "name certified", or "name failed (certified on …)".
+    /// "name certified", or "name failed (certified on …[; refuted on … by certified period-K
+    /// orbits])".
     fn text(&self) -> String {
         if self.certified {
             return format!("{} certified", self.name);
         }
-        let on: Vec<String> = self
-            .alpha_certified
-            .iter()
-            .map(|[a, b]| format!("[{a}, {b}]"))
-            .collect();
-        let on = if on.is_empty() {
-            "no α".into()
-        } else {
-            on.join(" ∪ ")
+        let on = |r: &[[f64; 2]]| {
+            let r: Vec<String> = r.iter().map(|[a, b]| format!("[{a}, {b}]")).collect();
+            if r.is_empty() {
+                "no α".into()
+            } else {
+                r.join(" ∪ ")
+            }
         };
-        format!("{} failed (certified on {on})", self.name)
+        let mut s = format!(
+            "{} failed (certified on {}",
+            self.name,
+            on(&self.alpha_certified)
+        );
+        if !self.refuted.is_empty() {
+            let k: Vec<String> = self.periods.iter().map(u32::to_string).collect();
+            let refuted = on(&self.refuted);
+            s += &format!(
+                "; refuted on {refuted} by certified period-{} orbits",
+                k.join(", ")
+            );
+        }
+        s + ")"
     }
 }
 
@@ -159,13 +177,14 @@ impl Summary {
             String::new()
         };
         format!(
-            "{name}: valid: {}; α ∈ [{}, {}]; {} boxes checked{refined} ({} leaves decoded, {} witnesses confirmed) in {:.3} s; MPFR precision {PREC} bits",
+            "{name}: valid: {}; α ∈ [{}, {}]; {} boxes checked{refined} ({} leaves decoded, {} witnesses and {} periodic orbits confirmed) in {:.3} s; MPFR precision {PREC} bits",
             claims.join(", "),
             self.alpha_range[0],
             self.alpha_range[1],
             s.proved,
             s.decoded,
             s.witnesses,
+            s.orbits,
             self.seconds
         )
     }
@@ -221,17 +240,11 @@ fn check_certificate(
         "alpha_range [{lo:?}, {hi:?}] is not within 0 ≤ lo ≤ hi < 1"
     );
     ensure!(!c.claims.is_empty(), "no claims");
-    let mut out = Vec::new();
-    for claim in &c.claims {
+    let check = |claim: &format::Claim| {
         claims::check_claim(claim, c.alpha_range, stats)
-            .map_err(|e| format!("claim {:?}: {e}", claim.name))?;
-        out.push(ClaimSummary {
-            name: claim.name.clone(),
-            certified: claim.status == format::Status::Certified,
-            alpha_certified: claim.alpha_certified.clone(),
-        });
-    }
-    Ok(out)
+            .map_err(|e| format!("claim {:?}: {e}", claim.name))
+    };
+    c.claims.iter().map(check).collect()
 }
 
 const USAGE: &str = "usage: impactcheck CERTIFICATE.json...

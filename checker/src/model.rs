@@ -95,7 +95,37 @@ pub mod closed {
     /// f̄1(β̄, v) = (α(2(1 − v) − β̄), −αv − (1 − α)).
     pub fn f1<T: Num>(h: T, v: T, a: T) -> (T, T) {
         let h1 = a.clone() * (n::<T>(2) * (n::<T>(1) - v.clone()) - h);
-        (h1, -(a.clone() * v) - (n::<T>(1) - a))
+        (h1, impact_velocity(v, a))
+    }
+
+    /// The velocity after f̄1: −αv − (1 − α).
+    pub fn impact_velocity<T: Num>(v: T, a: T) -> T {
+        -(a.clone() * v) - (n::<T>(1) - a)
+    }
+
+    /// The velocity after F^T: v − 2.
+    pub fn flight_velocity<T: Num>(v: T) -> T {
+        v - n(2)
+    }
+
+    /// E at the flight-chart point (σ, v): σ + (v − 2)²/2.
+    pub fn flight_energy<T: Num>(sigma: T, v: T) -> T {
+        sigma + (v - n(2)).sqr() / n(2)
+    }
+
+    /// P = (F^T)^{K−1} ∘ f̄1 (f̄1 closed, identities 3 and 4; F^T from first principles).
+    pub fn return_map<T: Num>(k: u32, h: T, v: T, a: T) -> (T, T) {
+        let (mut h, mut v) = f1(h, v, a);
+        for _ in 1..k {
+            (h, v) = super::first::flight_return(h, v);
+        }
+        (h, v)
+    }
+
+    /// DP = −αA_{2K} = [[−α, −2Kα], [0, −α]], the Jacobian of `return_map`.
+    pub fn return_jacobian<T: Num>(k: u32, a: T) -> [[T; 2]; 2] {
+        let two_k = n::<T>(2 * i64::from(k));
+        [[-a.clone(), -(two_k * a.clone())], [n(0), -a]]
     }
 
     /// β̄' in the impact chart: α(1 − v)(2 − τ).

@@ -73,14 +73,21 @@ pub fn split_point(a: f64, b: f64) -> Option<f64> {
     (a < s && s < b).then_some(s)
 }
 
-/// A leaf as the decoder meets it.
-pub struct Leaf<'a> {
+/// A node as the decoder meets it, in pre-order.
+pub struct Node<'a> {
     /// Its box, derived from the root.
     pub bx: Bx,
-    /// Its letter.
-    pub letter: u8,
+    /// Its character: `0`/`1` for a split, a lowercase letter for a leaf.
+    pub c: u8,
     /// Its path from the root: `L` lower child, `U` upper child.
     pub path: &'a [u8],
+}
+
+impl Node<'_> {
+    /// Whether the node is a leaf.
+    pub fn is_leaf(&self) -> bool {
+        self.c.is_ascii_lowercase()
+    }
 }
 
 /// What decoding found.
@@ -101,13 +108,14 @@ pub fn path_text(p: &[u8]) -> String {
     }
 }
 
-/// Decodes the pre-order `code` of a tree of `root`, calling `visit` on every leaf in order.
-/// Fails on a character that is neither `0`/`1` nor a lowercase letter, an invalid split, a
-/// code that ends before the tree does or goes on after it, or the first error of `visit`.
+/// Decodes the pre-order `code` of a tree of `root`, calling `visit` on every node in order
+/// (a split before its children). Fails on a character that is neither `0`/`1` nor a lowercase
+/// letter, an invalid split, a code that ends before the tree does or goes on after it, or the
+/// first error of `visit`.
 pub fn decode(
     root: Bx,
     code: &str,
-    mut visit: impl FnMut(&Leaf) -> Result<(), String>,
+    mut visit: impl FnMut(&Node) -> Result<(), String>,
 ) -> Result<Shape, String> {
     let bytes = code.as_bytes();
     let mut shape = Shape {
@@ -144,11 +152,6 @@ pub fn decode(
             b'a'..=b'z' => {
                 shape.leaves += 1;
                 shape.max_depth = shape.max_depth.max(depth);
-                visit(&Leaf {
-                    bx,
-                    letter: c,
-                    path: &path,
-                })?;
             }
             _ => {
                 return Err(format!(
@@ -157,6 +160,7 @@ pub fn decode(
                 ))
             }
         }
+        visit(&Node { bx, c, path: &path })?;
         i += 1;
     }
     if i != bytes.len() {
@@ -166,6 +170,87 @@ pub fn decode(
         ));
     }
     Ok(shape)
+}
+
+/// A node of a tree kept in memory.
+#[derive(Clone, Copy, Debug)]
+pub struct Kept {
+    /// Its box.
+    pub bx: Bx,
+    /// Its character (split or letter).
+    pub c: u8,
+    /// The rank of an `a` leaf (0 otherwise).
+    pub rank: u8,
+    /// The index just past its subtree.
+    end: usize,
+}
+
+/// A decoded tree kept for overlap searches: its nodes in pre-order, so that a split at i has
+/// its lower child at i + 1 and its upper child where the lower child's subtree ends.
+#[derive(Default)]
+pub struct Tree(Vec<Kept>);
+
+impl Tree {
+    /// Appends the next node in pre-order.
+    pub fn push(&mut self, bx: Bx, c: u8, rank: u8) {
+        self.0.push(Kept {
+            bx,
+            c,
+            rank,
+            end: 0,
+        });
+    }
+
+    /// Its number of nodes.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// Its nodes.
+    pub fn nodes(&self) -> &[Kept] {
+        &self.0
+    }
+
+    /// Links the nodes once all are pushed (a backward pass: a subtree ends where its upper
+    /// child's does).
+    pub fn link(&mut self) {
+        for i in (0..self.0.len()).rev() {
+            let end = |j: usize| self.0.get(j).map_or(j, |n| n.end);
+            self.0[i].end = if self.0[i].c.is_ascii_lowercase() {
+                i + 1
+            } else {
+                end(end(i + 1))
+            };
+        }
+    }
+
+    /// Calls `hit` on every leaf whose closed box meets `q`, searching from the root with an
+    /// explicit stack; every node visited spends one unit of `budget` (an error when it runs out).
+    pub fn meeting(
+        &self,
+        q: &Bx,
+        budget: &std::cell::Cell<u64>,
+        mut hit: impl FnMut(&Kept) -> Result<(), String>,
+    ) -> Result<(), String> {
+        let mut stack = vec![0usize];
+        while let Some(i) = stack.pop() {
+            let Some(n) = self.0.get(i) else { continue };
+            let left = budget
+                .get()
+                .checked_sub(1)
+                .ok_or("the overlap search exceeds its budget")?;
+            budget.set(left);
+            if !(0..2).all(|d| n.bx.lo[d] <= q.hi[d] && q.lo[d] <= n.bx.hi[d]) {
+                continue;
+            } else if n.c.is_ascii_lowercase() {
+                hit(n)?;
+            } else {
+                stack.push(self.0.get(i + 1).map_or(usize::MAX, |l| l.end));
+                stack.push(i + 1);
+            }
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]
@@ -184,7 +269,9 @@ mod tests {
     fn leaves(code: &str) -> Result<Vec<(Bx, u8, String)>, String> {
         let mut out = Vec::new();
         decode(unit(), code, |l| {
-            out.push((l.bx, l.letter, path_text(l.path)));
+            if l.is_leaf() {
+                out.push((l.bx, l.c, path_text(l.path)));
+            }
             Ok(())
         })?;
         Ok(out)
@@ -264,7 +351,7 @@ mod tests {
     #[test]
     fn visitor_errors_stop_decoding() {
         let e = decode(unit(), "0bo", |l| {
-            if l.letter == b'o' {
+            if l.c == b'o' {
                 Err("no".into())
             } else {
                 Ok(())

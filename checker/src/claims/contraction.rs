@@ -11,11 +11,11 @@
 //! - `c`: sup g(box) < 0 (β1, with β̄ ≥ 0 on 𝒦), sup E(box) ≤ inf E_c(A) (R), z' = −α(z₁ + 2z₂, z₂)
 //!   has sup|z'₁| ≤ ρ and sup c|z'₂| ≤ ρ, and the image height −2αg(box) ≥ 0 (identity 20).
 
-use super::{need, pt, strict, Chart, ClaimKind, Consts, TileRules};
+use super::{need, pt, strict, Chart, ClaimKind, Consts, CoverSpec, TileRules};
 use crate::interval::I;
 use crate::model::closed as cl;
 use crate::num::Num;
-use crate::tree::Bx;
+use crate::tree::{Bx, Tree};
 use serde::Deserialize;
 use serde_json::Value;
 
@@ -38,28 +38,70 @@ struct Contraction;
 /// The norm the claim is stated in.
 const NORM: &str = "max(|d beta|, c |d beta_dot|)";
 
-/// The claim with its settings `{"norm": NORM}`.
-pub fn new(settings: &Value) -> Result<Box<dyn ClaimKind>, String> {
+/// Checks the settings `{"norm": NORM}` (also those of `attraction`).
+pub fn norm(settings: &Value) -> Result<(), String> {
     let s: Settings = strict("settings", settings)?;
     if s.norm != NORM {
         return Err(format!("settings {settings}: the norm must be {NORM:?}"));
     }
+    Ok(())
+}
+
+/// The claim with its settings `{"norm": NORM}`.
+pub fn new(settings: &Value) -> Result<Box<dyn ClaimKind>, String> {
+    norm(settings)?;
     Ok(Box::new(Contraction))
 }
 
-struct Rules {
-    k: Consts,
+/// The rules of 𝒦(α) on one tile (also the first cover of `attraction`).
+pub struct Rules {
+    /// The tile's constants.
+    pub k: Consts,
     c: I,
     rho: f64,
     /// e1(A).
-    e1: (I, I),
+    pub e1: (I, I),
     /// [−ρ, ρ] and [−ρ/c, ρ/c] (outward).
     ball: (I, I),
 }
 
+impl Rules {
+    /// The rules of 𝒦 with weight c, radius ρ and factor λ; a certified tile needs c > 0,
+    /// ρ > 0, λ < 1 and sup α(1 + 2/c) ≤ λ.
+    pub fn new(alpha: &I, c: f64, rho: f64, lambda: f64, certified: bool) -> Result<Rules, String> {
+        let k = Consts::new(alpha);
+        if certified {
+            let ok = c > 0.0
+                && rho > 0.0
+                && lambda < 1.0
+                && [c, rho, lambda].iter().all(|x| x.is_finite());
+            need(ok, "c > 0, ρ > 0, λ < 1", &pt(lambda), &pt(1.0))?;
+            let l = k.a.clone() * (I::int(1) + I::int(2) / pt(c));
+            need(l.le_f(lambda), "α(1 + 2/c) ≤ λ", &l, &pt(lambda))?;
+        }
+        let rv = (pt(rho) / pt(c)).end(true);
+        let ball = (I::new(-rho, rho), (-rv.clone()).hull(&rv));
+        let e1 = cl::fixed_point(k.a.clone());
+        Ok(Rules {
+            k,
+            c: pt(c),
+            rho,
+            e1,
+            ball,
+        })
+    }
+
+    /// [−ρ, ρ] and [−ρ/c, ρ/c] rounded inward: a box whose offsets from e1(A) lie in them lies
+    /// in 𝒦(α) for every α of the tile.
+    pub fn inner_ball(&self) -> (I, I) {
+        let rv = (pt(self.rho) / self.c.clone()).end(false);
+        (self.ball.0.clone(), (-rv.clone()).hull(&rv))
+    }
+}
+
 impl ClaimKind for Contraction {
-    fn covers(&self) -> &'static [(Chart, &'static [u8])] {
-        &[(Chart::Sampled, b"oc")]
+    fn covers(&self) -> &'static [CoverSpec] {
+        &[(Chart::Sampled, b"oc", false)]
     }
 
     fn tile(
@@ -67,38 +109,11 @@ impl ClaimKind for Contraction {
         alpha: &I,
         parameters: Option<&Value>,
         certified: bool,
+        _: Vec<Tree>,
     ) -> Result<Box<dyn TileRules>, String> {
         let p: Parameters = strict("parameters", parameters.unwrap_or(&Value::Null))?;
-        let k = Consts::new(alpha);
-        let (c, rho) = (pt(p.weight), p.radius);
-        if certified {
-            let ok = p.weight > 0.0
-                && rho > 0.0
-                && p.lambda < 1.0
-                && [p.weight, rho, p.lambda].iter().all(|x| x.is_finite());
-            need(ok, "c > 0, ρ > 0, λ < 1", &pt(p.lambda), &pt(1.0))?;
-            let lambda = k.a.clone() * (I::int(1) + I::int(2) / c.clone());
-            need(
-                lambda.le_f(p.lambda),
-                "α(1 + 2/c) ≤ λ",
-                &lambda,
-                &pt(p.lambda),
-            )?;
-        }
-        let rv = (pt(rho) / c.clone())
-            .sup()
-            .cloned()
-            .map(I::point)
-            .unwrap_or(I::EMPTY);
-        let ball = (I::new(-rho, rho), (-rv.clone()).hull(&rv));
-        let e1 = cl::fixed_point(k.a.clone());
-        Ok(Box::new(Rules {
-            k,
-            c,
-            rho,
-            e1,
-            ball,
-        }))
+        let r = Rules::new(alpha, p.weight, p.radius, p.lambda, certified)?;
+        Ok(Box::new(r))
     }
 }
 
@@ -109,17 +124,11 @@ impl TileRules for Rules {
         let h = self.e1.0.clone() + self.ball.0.clone();
         let v = self.e1.1.clone() + self.ball.1.clone();
         let hull = h.meet(&I::new(0.0, f64::INFINITY));
-        let (r0, r1) = (root.side(0), root.side(1));
-        let inside = |x: &I, r: &I| r.meet(x) == *x && !x.is_empty();
-        need(
-            inside(&hull, &r0) && inside(&v, &r1),
-            "𝒦(α) ⊆ root for every α",
-            &hull,
-            &v,
-        )
+        let inside = hull.within(&root.side(0)) && v.within(&root.side(1));
+        need(inside, "𝒦(α) ⊆ root for every α", &hull, &v)
     }
 
-    fn leaf(&self, _: usize, letter: u8, b: &Bx) -> Result<(), String> {
+    fn leaf(&self, _: usize, letter: u8, _: u8, b: &Bx) -> Result<(), String> {
         let (h, v, a) = (b.side(0), b.side(1), self.k.a.clone());
         let z1 = (h.clone() - self.e1.0.clone()).meet(&self.ball.0);
         let z2 = (v.clone() - self.e1.1.clone()).meet(&self.ball.1);
@@ -133,18 +142,9 @@ impl TileRules for Rules {
                 need(e.le(&self.k.ec), "E(b̄) ≤ E_c(α) (𝒦 ⊆ R)", &e, &self.k.ec)?;
                 let (y1, y2) = cl::offset_image(z1, z2, a.clone());
                 let (y1, y2) = (y1.abs(), self.c.clone() * y2.abs());
-                need(
-                    y1.le_f(self.rho),
-                    "|z'₁| ≤ ρ (f̄(𝒦) ⊆ 𝒦)",
-                    &y1,
-                    &pt(self.rho),
-                )?;
-                need(
-                    y2.le_f(self.rho),
-                    "c|z'₂| ≤ ρ (f̄(𝒦) ⊆ 𝒦)",
-                    &y2,
-                    &pt(self.rho),
-                )?;
+                let rho = pt(self.rho);
+                need(y1.le_f(self.rho), "|z'₁| ≤ ρ (f̄(𝒦) ⊆ 𝒦)", &y1, &rho)?;
+                need(y2.le_f(self.rho), "c|z'₂| ≤ ρ (f̄(𝒦) ⊆ 𝒦)", &y2, &rho)?;
                 let height = cl::image_height_from_guard(h, v, a);
                 need(
                     height.ge_f(0.0),

@@ -13,12 +13,12 @@
 //!   v ≥ v1(α) has ΔE = H(v) − (1 + α)E < H(v) − (1 + α)E_c ≤ H(v1) − (1 + α)E_c (identity 12);
 //!   both ends are ΔE(0, v1) = ΔE_sup(α) since E(0, v1) = E_c (identities 13, 14).
 
-use super::{min_upper, need, pt, strict, Chart, ClaimKind, Consts, TileRules};
+use super::{min_upper, need, pt, strict, Chart, ClaimKind, Consts, CoverSpec, TileRules};
 use crate::format::Witness;
 use crate::interval::I;
 use crate::model::closed as c;
 use crate::num::Num;
-use crate::tree::Bx;
+use crate::tree::{Bx, Tree};
 use serde::Deserialize;
 use serde_json::Value;
 
@@ -76,8 +76,8 @@ fn bound_over(bound: Bound, k: &Consts) -> I {
 }
 
 impl ClaimKind for EnergyLoss {
-    fn covers(&self) -> &'static [(Chart, &'static [u8])] {
-        &[(Chart::Impact, b"obm")]
+    fn covers(&self) -> &'static [CoverSpec] {
+        &[(Chart::Impact, b"obm", false)]
     }
 
     fn tile(
@@ -85,6 +85,7 @@ impl ClaimKind for EnergyLoss {
         alpha: &I,
         parameters: Option<&Value>,
         _: bool,
+        _: Vec<Tree>,
     ) -> Result<Box<dyn TileRules>, String> {
         if parameters.is_some() {
             return Err("energy-loss tiles have no parameters".into());
@@ -145,7 +146,7 @@ impl Rules {
 }
 
 impl TileRules for Rules {
-    fn leaf(&self, _: usize, letter: u8, b: &Bx) -> Result<(), String> {
+    fn leaf(&self, _: usize, letter: u8, _: u8, b: &Bx) -> Result<(), String> {
         let (t, v, a) = (b.side(0), b.side(1), self.k.a.clone());
         let h = c::impact_height(t, v.clone());
         let e = c::energy(h.clone(), v.clone());
@@ -153,12 +154,7 @@ impl TileRules for Rules {
             b'o' => need(e.le(&self.k.ec), "E(b̄) ≤ E_c(α)", &e, &self.k.ec),
             b'b' => {
                 let direct = c::delta_e(h, v.clone(), a.clone());
-                let floor = e
-                    .max(&self.k.ec)
-                    .inf()
-                    .cloned()
-                    .map(I::point)
-                    .unwrap_or(I::EMPTY);
+                let floor = e.max(&self.k.ec).end(false);
                 let via_h = c::potential(v, a.clone()) - (I::int(1) + a) * floor;
                 let u = min_upper(&[direct, via_h]);
                 need(u.le(&self.b), "ΔE(b̄) ≤ B(α)", &u, &self.b)

@@ -4,17 +4,15 @@
 //! Three covers, one per chart, each the full chart; together they cover 𝒜, and each lies in
 //! one branch of f̄ (β1 ⇔ τc ∈ [0, 2): identities 0–2 and 21). Leaves:
 //! - impact `o`: inf E(box) > sup E_c(A): no point of R;
-//! - impact `b`: inf α(1 − v)(2 − τ) ≥ 0 (the image height, identity 5) and
-//!   min(sup[½(1 + α − αv)² − αβ̄], sup[H(v) − α·max(inf E(box), 0)]) ≤ inf E_c(A): both are
-//!   upper bounds of E∘f̄1 (identities 6 and 9, with E ≥ 0 on 𝒜);
+//! - impact `b`: inf α(1 − v)(2 − τ) ≥ 0 (the image height, identity 5) and `image_in_r`;
 //! - flight and rising `f`: E∘F^T = E (identity 15) and the image height σ (identity 16),
 //!   resp. β̄ + 2(v − 1) (identity 17), is ≥ 0 on the box.
 
-use super::{min_upper, need, pt, strict, Chart, ClaimKind, Consts, TileRules};
+use super::{min_upper, need, pt, strict, Chart, ClaimKind, Consts, CoverSpec, TileRules};
 use crate::format::Witness;
 use crate::interval::I;
 use crate::model::closed as c;
-use crate::tree::Bx;
+use crate::tree::{Bx, Tree};
 use serde_json::Value;
 use std::collections::BTreeMap;
 
@@ -32,11 +30,11 @@ pub fn new(settings: &Value) -> Result<Box<dyn ClaimKind>, String> {
 struct Rules(Consts);
 
 impl ClaimKind for Invariance {
-    fn covers(&self) -> &'static [(Chart, &'static [u8])] {
+    fn covers(&self) -> &'static [CoverSpec] {
         &[
-            (Chart::Impact, b"ob"),
-            (Chart::Flight, b"f"),
-            (Chart::Rising, b"f"),
+            (Chart::Impact, b"ob", false),
+            (Chart::Flight, b"f", false),
+            (Chart::Rising, b"f", false),
         ]
     }
 
@@ -45,6 +43,7 @@ impl ClaimKind for Invariance {
         alpha: &I,
         parameters: Option<&Value>,
         _: bool,
+        _: Vec<Tree>,
     ) -> Result<Box<dyn TileRules>, String> {
         if parameters.is_some() {
             return Err("invariance tiles have no parameters".into());
@@ -53,8 +52,33 @@ impl ClaimKind for Invariance {
     }
 }
 
+/// The points of R(α) in the β1 box with sampled enclosure (h, v) map into R(α), for every α
+/// of the tile, by one of two tests:
+/// (1) sup E∘f̄1 ≤ inf E_c(A), with E∘f̄1 enclosed by ½(1 + α − αv)² − αβ̄ (identity 6) and by
+///     H(v) − α·max(inf E, 0) (identity 9; E ≥ 0 on 𝒜);
+/// (2) sup ΔE + min(0, sup E − inf E_c(A)) ≤ 0: E∘f̄1 − E_c = ΔE + (E − E_c) (identity 7), and
+///     E − E_c ≤ min(0, sup E − inf E_c) on R.
+pub fn image_in_r(h: I, v: I, k: &Consts) -> Result<(), String> {
+    let (a, ec) = (&k.a, &k.ec);
+    let e = c::energy(h.clone(), v.clone());
+    let direct = c::post_energy(h.clone(), v.clone(), a.clone());
+    let via_h = c::potential(v.clone(), a.clone()) - a.clone() * e.max(&pt(0.0)).end(false);
+    let u = min_upper(&[direct, via_h]);
+    let slack = (e - ec.clone()).min(&pt(0.0));
+    let gain = c::delta_e(h, v, a.clone()) + slack;
+    if u.le(ec) || gain.le_f(0.0) {
+        return Ok(());
+    }
+    need(false, "E(f̄(b̄)) ≤ E_c(α)", &u, ec).map_err(|e| {
+        format!(
+            "{e}; ΔE + min(0, E − E_c) ≤ 0 fails: lhs ∈ {}",
+            crate::interval::show(&gain)
+        )
+    })
+}
+
 impl TileRules for Rules {
-    fn leaf(&self, k: usize, letter: u8, b: &Bx) -> Result<(), String> {
+    fn leaf(&self, k: usize, letter: u8, _: u8, b: &Bx) -> Result<(), String> {
         let (x, v, a, ec) = (b.side(0), b.side(1), self.0.a.clone(), &self.0.ec);
         match (k, letter) {
             (0, b'o') => {
@@ -62,25 +86,14 @@ impl TileRules for Rules {
                 need(ec.lt(&e), "E(b̄) > E_c(α)", &e, ec)
             }
             (0, b'b') => {
-                let height = c::impact_image_height(x.clone(), v.clone(), a.clone());
+                let height = c::impact_image_height(x.clone(), v.clone(), a);
                 need(
                     height.ge_f(0.0),
                     "β̄' = α(1 − v)(2 − τ) ≥ 0",
                     &height,
                     &pt(0.0),
                 )?;
-                let h = c::impact_height(x, v.clone());
-                let e = c::energy(h.clone(), v.clone());
-                let floor = e
-                    .max(&pt(0.0))
-                    .inf()
-                    .cloned()
-                    .map(I::point)
-                    .unwrap_or(I::EMPTY);
-                let direct = c::post_energy(h, v.clone(), a.clone());
-                let via_h = c::potential(v, a.clone()) - a * floor;
-                let u = min_upper(&[direct, via_h]);
-                need(u.le(ec), "E(f̄(b̄)) ≤ E_c(α)", &u, ec)
+                image_in_r(c::impact_height(x, v.clone()), v, &self.0)
             }
             (1, b'f') => need(x.ge_f(0.0), "image height σ ≥ 0", &x, &pt(0.0)),
             (2, b'f') => {

@@ -1,21 +1,22 @@
 //! The claims: a dispatch on the claim name to one module per claim, and the checks every claim
 //! shares (α tiling, statuses, cover layout, tree decoding, leaf counts, letters).
 //!
-//! A claim module says which covers a tile must have (chart and proof letters of each) and,
-//! for one α tile, how to prove a leaf with a given letter (`TileRules`). A new claim
-//! (`attraction`, subharmonic counterexamples, puck claims) is a new module and one line in
-//! `kind`.
+//! A claim module says which covers a tile must have (chart, proof letters, ranks) and, for
+//! one α tile, how to prove a leaf with a given letter (`TileRules`). A new claim (puck claims)
+//! is a new module and one line in `kind`.
 
+pub mod attraction;
 pub mod contraction;
 pub mod energy_loss;
 pub mod invariance;
+pub mod periodic_orbit;
 
-use crate::format::{box_numbers, Claim, Status, Tile, Witness};
+use crate::format::{box_numbers, Claim, Cover, Status, Tile, Witness};
 use crate::interval::{show, I};
 use crate::model::closed;
 use crate::num::Num;
-use crate::tree::{decode, path_text, Bx};
-use crate::Stats;
+use crate::tree::{decode, path_text, Bx, Node, Tree};
+use crate::{ClaimSummary, Stats};
 use serde_json::Value;
 
 /// Most counterexamples a failed tile may list.
@@ -23,6 +24,9 @@ const MAX_COUNTEREXAMPLES: usize = 16;
 
 /// How many times a leaf that fails its rule is halved (per piece) before it is rejected.
 const REFINE_DEPTH: u32 = 6;
+
+/// Most nodes of the ranked covers of one tile kept in memory (40 bytes each).
+const MAX_KEPT: usize = 1 << 21;
 
 /// A chart of 𝒜 (`proofs/certificate-format.md`, "Charts").
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -66,31 +70,46 @@ impl Chart {
     }
 }
 
+/// A cover a claim's tiles have: its chart, the letters that may prove a leaf, and whether it
+/// carries `ranks` (one base-62 digit per `a` leaf; such covers of certified tiles are kept in
+/// memory for the claim's rules).
+pub type CoverSpec = (Chart, &'static [u8], bool);
+
 /// The leaf rules of one claim on one α tile.
 pub trait TileRules {
     /// Checks what a certified tile needs of the root of cover `k` beyond the layout.
     fn root(&self, _k: usize, _root: &Bx) -> Result<(), String> {
         Ok(())
     }
-    /// Proves leaf `b` of cover `k` by the rule of `letter`, or names the failed inequality.
-    fn leaf(&self, k: usize, letter: u8, b: &Bx) -> Result<(), String>;
+    /// Proves leaf `b` (of rank `rank` if ranked) of cover `k` by the rule of `letter`, or names
+    /// the failed inequality.
+    fn leaf(&self, k: usize, letter: u8, rank: u8, b: &Bx) -> Result<(), String>;
     /// Checks a witness listed in a failed tile (claims without witnesses: none to check).
     fn witness(&self, _chart: Chart, _w: &Witness) -> Result<(), String> {
         Ok(())
+    }
+    /// The period K if this failed tile is refuted by a validated period-K orbit.
+    fn refuted(&self) -> Option<u32> {
+        None
     }
 }
 
 /// One claim.
 pub trait ClaimKind {
-    /// The covers every tile has, in order: chart and the letters that may prove a leaf.
-    fn covers(&self) -> &'static [(Chart, &'static [u8])];
+    /// The covers every certified tile has, in order.
+    fn covers(&self) -> &'static [CoverSpec];
+    /// Whether a failed tile may list only the first few covers.
+    fn partial(&self) -> bool {
+        false
+    }
     /// The rules of the tile `alpha`; `certified` says whether the tile claims anything (a
-    /// failed tile's parameters are only parsed).
+    /// failed tile's parameters are only parsed); `trees` are its ranked covers, decoded.
     fn tile(
         &self,
         alpha: &I,
         parameters: Option<&Value>,
         certified: bool,
+        trees: Vec<Tree>,
     ) -> Result<Box<dyn TileRules>, String>;
 }
 
@@ -100,9 +119,8 @@ pub fn kind(name: &str, settings: &Value) -> Result<Box<dyn ClaimKind>, String> 
         "energy-loss" => energy_loss::new(settings),
         "invariance" => invariance::new(settings),
         "contraction" => contraction::new(settings),
-        _ => {
-            Err("unknown claim (this checker knows energy-loss, invariance and contraction)".into())
-        }
+        "attraction" => attraction::new(settings),
+        _ => Err("unknown claim (this checker knows energy-loss, invariance, contraction and attraction)".into()),
     }
 }
 
@@ -146,8 +164,21 @@ pub fn need(ok: bool, inequality: &str, lhs: &I, rhs: &I) -> Result<(), String> 
     }
 }
 
+/// Appends the tile [lo, hi] to `ranges`, extending the last range if the previous tile was
+/// also in it.
+fn extend(ranges: &mut Vec<[f64; 2]>, [lo, hi]: [f64; 2], previous_too: bool) {
+    match ranges.last_mut() {
+        Some(last) if previous_too => last[1] = hi,
+        _ => ranges.push([lo, hi]),
+    }
+}
+
 /// Checks a claim over `range` (already known to be a valid α range).
-pub fn check_claim(claim: &Claim, range: [f64; 2], stats: &mut Stats) -> Result<(), String> {
+pub fn check_claim(
+    claim: &Claim,
+    range: [f64; 2],
+    stats: &mut Stats,
+) -> Result<ClaimSummary, String> {
     let kind = kind(&claim.name, &claim.settings)?;
     let tiles = &claim.tiles;
     let (first, last) = match (tiles.first(), tiles.last()) {
@@ -161,62 +192,113 @@ pub fn check_claim(claim: &Claim, range: [f64; 2], stats: &mut Stats) -> Result<
         last.alpha[1]
     );
     let point_range = range[0] == range[1];
-    let mut merged: Vec<[f64; 2]> = Vec::new();
-    let mut previous: Option<(&Tile, bool)> = None;
+    let mut out = ClaimSummary {
+        name: claim.name.clone(),
+        certified: claim.status == Status::Certified,
+        alpha_certified: Vec::new(),
+        refuted: Vec::new(),
+        periods: Vec::new(),
+    };
+    // (end of the previous tile, whether it was certified, whether it was refuted)
+    let mut previous: Option<(f64, bool, bool)> = None;
     for t in tiles {
         let [lo, hi] = t.alpha;
         let at = || format!("tile α ∈ [{lo:?}, {hi:?}]");
         let lo_ok = lo < hi || (point_range && lo == hi);
         ensure!(lo_ok, "{}: lo < hi unless alpha_range is a point", at());
-        let end = previous.map_or(lo, |(p, _)| p.alpha[1]);
+        let end = previous.map_or(lo, |p| p.0);
         ensure!(
             end == lo,
             "{}: does not start where the previous tile ends ({end:?})",
             at()
         );
-        check_tile(kind.as_ref(), t, stats).map_err(|e| format!("{}: {e}", at()))?;
+        let refuted = check_tile(kind.as_ref(), t, stats).map_err(|e| format!("{}: {e}", at()))?;
         let certified = t.status == Status::Certified;
-        match (certified, previous) {
-            (true, Some((_, true))) => {
-                if let Some(m) = merged.last_mut() {
-                    m[1] = hi;
-                }
-            }
-            (true, _) => merged.push([lo, hi]),
-            _ => {}
+        let (was_certified, was_refuted) = previous.map_or((false, false), |p| (p.1, p.2));
+        if certified {
+            extend(&mut out.alpha_certified, t.alpha, was_certified);
         }
-        previous = Some((t, certified));
+        if let Some(k) = refuted {
+            extend(&mut out.refuted, t.alpha, was_refuted);
+            if !out.periods.contains(&k) {
+                out.periods.push(k);
+            }
+        }
+        previous = Some((hi, certified, refuted.is_some()));
     }
+    out.periods.sort_unstable();
     let all = tiles.iter().all(|t| t.status == Status::Certified);
     ensure!(
-        (claim.status == Status::Certified) == all,
+        out.certified == all,
         "status is {:?} but {} of its tiles are certified",
         claim.status,
         if all { "all" } else { "not all" }
     );
     ensure!(
-        claim.alpha_certified == merged,
-        "alpha_certified is {:?}, the certified tiles give {merged:?}",
-        claim.alpha_certified
+        claim.alpha_certified == out.alpha_certified,
+        "alpha_certified is {:?}, the certified tiles give {:?}",
+        claim.alpha_certified,
+        out.alpha_certified
     );
-    Ok(())
+    Ok(out)
+}
+
+/// Decodes a cover's tree, giving `visit` every node with its rank: the next digit of `ranks`
+/// (base 62, at least 1) for an `a` leaf when the cover has ranks, else 0.
+fn walk(
+    root: Bx,
+    cover: &Cover,
+    mut visit: impl FnMut(&Node, u8) -> Result<(), String>,
+) -> Result<crate::tree::Shape, String> {
+    let mut digits = cover.ranks.as_deref().map(str::bytes);
+    let shape = decode(root, &cover.tree, |node| {
+        let rank = match (digits.as_mut(), node.c) {
+            (Some(d), b'a') => {
+                let rank = match d.next() {
+                    Some(c @ b'1'..=b'9') => c - b'0',
+                    Some(c @ b'A'..=b'Z') => c - b'A' + 10,
+                    Some(c @ b'a'..=b'z') => c - b'a' + 36,
+                    other => {
+                        let what =
+                            other.map_or("missing".into(), |c| format!("{:?}", char::from(c)));
+                        return Err(format!(
+                            "leaf 'a' at path {}: its rank is {what}, not a base-62 digit ≥ 1",
+                            path_text(node.path)
+                        ));
+                    }
+                };
+                rank
+            }
+            _ => 0,
+        };
+        visit(node, rank)
+    })?;
+    let extra = digits.map_or(0, |d| d.count());
+    ensure!(
+        extra == 0,
+        "ranks has {extra} more digits than the tree has 'a' leaves"
+    );
+    Ok(shape)
 }
 
 /// Checks one tile: layout, roots, trees, letters and counts; re-proves every leaf of a
-/// certified tile; checks the witnesses of a failed one.
-fn check_tile(kind: &dyn ClaimKind, t: &Tile, stats: &mut Stats) -> Result<(), String> {
+/// certified tile; checks the witnesses and refutation of a failed one, and returns the period
+/// of a validated refutation.
+fn check_tile(kind: &dyn ClaimKind, t: &Tile, stats: &mut Stats) -> Result<Option<u32>, String> {
     let certified = t.status == Status::Certified;
     let alpha = I::new(t.alpha[0], t.alpha[1]);
-    let rules = kind.tile(&alpha, t.parameters.as_ref(), certified)?;
     let layout = kind.covers();
     let n = t.covers.len();
+    let partial = !certified && kind.partial() && n < layout.len();
     ensure!(
-        n == layout.len(),
+        n == layout.len() || partial,
         "{n} covers, the claim needs {}",
         layout.len()
     );
     let mut failed_leaves = 0u64;
-    for (k, (cover, &(chart, letters))) in t.covers.iter().zip(layout).enumerate() {
+    let (mut trees, mut kept) = (Vec::new(), 0usize);
+    let mut roots = Vec::new();
+    for (k, (cover, &(chart, letters, ranked))) in t.covers.iter().zip(layout).enumerate() {
         let at = format!("cover {k} ({})", chart.name());
         ensure!(
             cover.chart == chart.name(),
@@ -224,8 +306,12 @@ fn check_tile(kind: &dyn ClaimKind, t: &Tile, stats: &mut Stats) -> Result<(), S
             cover.chart
         );
         ensure!(
-            cover.ranks.is_none(),
+            ranked || cover.ranks.is_none(),
             "{at}: ranks belong to attraction covers"
+        );
+        ensure!(
+            !(ranked && certified) || cover.ranks.is_some(),
+            "{at}: a certified tile's cover needs ranks"
         );
         let root = Bx::from_record(box_numbers(&cover.root));
         ensure!(root.is_valid(), "{at}: root {} is not a box", root.show());
@@ -233,38 +319,33 @@ fn check_tile(kind: &dyn ClaimKind, t: &Tile, stats: &mut Stats) -> Result<(), S
             let (r, f) = (root.show(), full.show());
             ensure!(root == full, "{at}: root {r} is not the full chart {f}");
         }
-        if certified {
-            rules
-                .root(k, &root)
-                .map_err(|e| format!("{at}: root {}: {e}", root.show()))?;
-        }
-        let shape = decode(root, &cover.tree, |leaf| {
-            let l = leaf.letter;
+        let keep = ranked && certified;
+        let mut tree = Tree::default();
+        let shape = walk(root, cover, |node, rank| {
+            if keep {
+                kept += 1;
+                ensure!(
+                    kept <= MAX_KEPT,
+                    "the ranked covers have more than {MAX_KEPT} nodes (this checker's limit)"
+                );
+                tree.push(node.bx, node.c, rank);
+            }
+            let l = node.c;
+            if !node.is_leaf() {
+                return Ok(());
+            }
             stats.decoded += 1;
-            let here = || {
-                format!(
-                    "leaf '{}' at path {}, box {}",
-                    char::from(l),
-                    path_text(leaf.path),
-                    leaf.bx.show()
-                )
-            };
+            let (p, b) = (path_text(node.path), node.bx.show());
+            let here = || format!("leaf '{}' at path {p}, box {b}", char::from(l));
             if l == b'x' || l == b'r' {
                 failed_leaves += 1;
-                return if certified {
-                    Err(format!("{}: unproved leaf in a certified tile", here()))
-                } else {
-                    Ok(())
-                };
-            }
-            ensure!(
-                letters.contains(&l),
-                "{}: letter not valid for this claim and chart",
-                here()
-            );
-            if certified {
-                prove(rules.as_ref(), k, l, &leaf.bx, stats)
-                    .map_err(|e| format!("{}: {e}", here()))?;
+                ensure!(!certified, "{}: unproved leaf in a certified tile", here());
+            } else {
+                ensure!(
+                    letters.contains(&l),
+                    "{}: letter not valid for this claim and chart",
+                    here()
+                );
             }
             Ok(())
         })
@@ -277,16 +358,36 @@ fn check_tile(kind: &dyn ClaimKind, t: &Tile, stats: &mut Stats) -> Result<(), S
             cover.leaves,
             cover.max_depth
         );
+        if keep {
+            tree.link();
+            trees.push(tree);
+        }
+        roots.push((at, root));
     }
     let listed = t.failed_leaves;
     ensure!(
         listed == failed_leaves,
         "failed_leaves is {listed}, the trees have {failed_leaves} x/r leaves"
     );
+    let rules = kind.tile(&alpha, t.parameters.as_ref(), certified, trees)?;
     if certified {
         let none = t.tile_failures.is_empty() && t.counterexamples.is_empty();
         ensure!(none, "a certified tile lists failures");
-        return Ok(());
+        for (k, (cover, (at, root))) in t.covers.iter().zip(roots).enumerate() {
+            rules
+                .root(k, &root)
+                .map_err(|e| format!("{at}: root {}: {e}", root.show()))?;
+            walk(root, cover, |node, rank| {
+                if !node.is_leaf() {
+                    return Ok(());
+                }
+                prove(rules.as_ref(), k, node.c, rank, &node.bx, stats).map_err(|e| {
+                    let (l, p) = (char::from(node.c), path_text(node.path));
+                    format!("{at}: leaf '{l}' at path {p}, box {}: {e}", node.bx.show())
+                })
+            })?;
+        }
+        return Ok(None);
     }
     let n = t.counterexamples.len();
     ensure!(
@@ -321,7 +422,9 @@ fn check_tile(kind: &dyn ClaimKind, t: &Tile, stats: &mut Stats) -> Result<(), S
             stats.witnesses += 1;
         }
     }
-    Ok(())
+    let refuted = rules.refuted();
+    stats.orbits += u64::from(refuted.is_some());
+    Ok(refuted)
 }
 
 /// Proves a leaf by its rule; if the rule fails on the whole box, the box is halved (by the
@@ -332,16 +435,17 @@ fn prove(
     rules: &dyn TileRules,
     k: usize,
     letter: u8,
+    rank: u8,
     b: &Bx,
     stats: &mut Stats,
 ) -> Result<(), String> {
     stats.proved += 1;
-    let Err(first) = rules.leaf(k, letter, b) else {
+    let Err(first) = rules.leaf(k, letter, rank, b) else {
         return Ok(());
     };
     let mut pending = vec![(*b, 0u32)];
     while let Some((p, depth)) = pending.pop() {
-        if depth > 0 && rules.leaf(k, letter, &p).is_ok() {
+        if depth > 0 && rules.leaf(k, letter, rank, &p).is_ok() {
             continue;
         }
         let d = (depth % 2) as usize;
