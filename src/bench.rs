@@ -1,64 +1,71 @@
-//! `impactcert bench`: the throughput of each claim's box test (boxes per second) and the wall
-//! time of the reference run `verify --alpha-range 0,0.3333` (all claims, no certificate).
+//! `impactcert bench`: the throughput of each claim (box tests per second, counting every box
+//! the prover examined, also in tiles it later split) and the wall time of the reference runs
+//! `verify --alpha-range 0,0.3333` and `verify --alpha-range 0,0.333332` (all claims, no
+//! certificate), plus the cost of the attraction claim on tiles [1/3 − 2ε, 1/3 − ε] as ε → 0.
 //! `cargo bench` runs the same measurement.
 
 use crate::alpha::AlphaTile;
 use crate::claims::energy_loss::EnergyLossBound;
-use crate::claims::{ClaimName, Limits};
+use crate::claims::ClaimName;
 use crate::cli::{BenchArgs, Format};
 use crate::error::Error;
 use crate::prover::{run_claim, Options, Progress};
 use crate::verify::make_claim;
+use serde::Serialize;
 use serde_json::json;
 use std::time::Instant;
 
-/// One claim's measurement.
-#[derive(Clone, Debug)]
+/// One claim's measurement on one range.
+#[derive(Clone, Debug, Serialize)]
 pub struct ClaimBench {
     /// The claim.
-    pub name: ClaimName,
-    /// Leaves proved.
-    pub boxes: u64,
+    pub name: &'static str,
+    /// Leaves of the final certificate.
+    pub leaves: u64,
+    /// Box tests run.
+    pub examined: u64,
     /// Best wall time in seconds.
     pub seconds: f64,
 }
 
-/// The reference α range.
-pub const REFERENCE_RANGE: (f64, f64) = (0.0, 0.3333);
+/// One reference run.
+#[derive(Clone, Debug, Serialize)]
+pub struct RangeBench {
+    /// The α range.
+    pub alpha_range: [f64; 2],
+    /// Per claim.
+    pub claims: Vec<ClaimBench>,
+    /// Best wall time of all claims together, in seconds.
+    pub wall_seconds: f64,
+}
 
-/// Measures every claim on the reference range, best of `repeat` runs.
-pub fn measure(repeat: usize) -> (Vec<ClaimBench>, f64) {
-    let range = AlphaTile {
-        lo: REFERENCE_RANGE.0,
-        hi: REFERENCE_RANGE.1,
-    };
-    let opts = Options {
-        limits: Limits {
-            max_depth: 56,
-            max_leaves: 1 << 20,
-            alpha_splittable: true,
-        },
-        min_alpha_width: 1.0 / 16777216.0,
-        max_tiles: 65536,
-        max_total_boxes: 1 << 24,
-    };
+/// The reference α ranges (issues 2 and 4).
+pub const REFERENCE_RANGES: [(f64, f64); 2] = [(0.0, 0.3333), (0.0, 0.333332)];
+
+fn run_range(range: AlphaTile, claims: &[ClaimName], repeat: usize) -> RangeBench {
     let mut best: Vec<ClaimBench> = Vec::new();
-    let mut best_total = f64::INFINITY;
+    let mut best_wall = f64::INFINITY;
     for _ in 0..repeat.max(1) {
         let start = Instant::now();
-        let runs: Vec<ClaimBench> = ClaimName::ALL
+        let runs: Vec<ClaimBench> = claims
             .iter()
             .map(|&name| {
                 let claim = make_claim(name, EnergyLossBound::Supremum);
-                let run = run_claim(claim.as_ref(), range, opts, &Progress::hidden());
+                let run = run_claim(
+                    claim.as_ref(),
+                    range,
+                    Options::default(),
+                    &Progress::hidden(),
+                );
                 ClaimBench {
-                    name,
-                    boxes: run.boxes(),
+                    name: name.as_str(),
+                    leaves: run.boxes(),
+                    examined: run.examined,
                     seconds: run.seconds,
                 }
             })
             .collect();
-        let total = start.elapsed().as_secs_f64();
+        best_wall = best_wall.min(start.elapsed().as_secs_f64());
         if best.is_empty() {
             best = runs;
         } else {
@@ -66,9 +73,75 @@ pub fn measure(repeat: usize) -> (Vec<ClaimBench>, f64) {
                 b.seconds = b.seconds.min(r.seconds);
             }
         }
-        best_total = best_total.min(total);
     }
-    (best, best_total)
+    RangeBench {
+        alpha_range: [range.lo, range.hi],
+        claims: best,
+        wall_seconds: best_wall,
+    }
+}
+
+/// Measures every claim on the reference ranges and attraction near 1/3, best of `repeat`.
+pub fn measure(repeat: usize) -> (Vec<RangeBench>, Vec<RangeBench>) {
+    let reference = REFERENCE_RANGES
+        .iter()
+        .map(|&(lo, hi)| run_range(AlphaTile { lo, hi }, &ClaimName::ALL, repeat))
+        .collect();
+    let near_third = (2..=6)
+        .map(|k| {
+            let eps = 10f64.powi(-k);
+            let tile = AlphaTile {
+                lo: 1.0 / 3.0 - 2.0 * eps,
+                hi: 1.0 / 3.0 - eps,
+            };
+            run_range(tile, &[ClaimName::Attraction], repeat)
+        })
+        .collect();
+    (reference, near_third)
+}
+
+fn per_second(examined: u64, seconds: f64) -> f64 {
+    examined as f64 / seconds.max(1e-9)
+}
+
+/// The human-readable bench report.
+pub fn text(reference: &[RangeBench], near_third: &[RangeBench], threads: usize) -> String {
+    let mut s = String::new();
+    for r in reference {
+        s.push_str(&format!(
+            "verify --alpha-range {},{} (all claims), {threads} threads\n",
+            r.alpha_range[0], r.alpha_range[1]
+        ));
+        s.push_str(&format!(
+            "  {:<12} {:>9} {:>11} {:>9} {:>14}\n",
+            "claim", "leaves", "box tests", "seconds", "tests/second"
+        ));
+        for c in &r.claims {
+            s.push_str(&format!(
+                "  {:<12} {:>9} {:>11} {:>9.4} {:>14.0}\n",
+                c.name,
+                c.leaves,
+                c.examined,
+                c.seconds,
+                per_second(c.examined, c.seconds)
+            ));
+        }
+        s.push_str(&format!("  wall time: {:.3} s\n", r.wall_seconds));
+    }
+    s.push_str("attraction on [1/3 − 2ε, 1/3 − ε]\n");
+    s.push_str(&format!(
+        "  {:<8} {:>9} {:>11} {:>9}\n",
+        "ε", "leaves", "box tests", "seconds"
+    ));
+    for r in near_third {
+        let c = &r.claims[0];
+        let eps = 1.0 / 3.0 - r.alpha_range[1];
+        s.push_str(&format!(
+            "  {:<8.0e} {:>9} {:>11} {:>9.4}\n",
+            eps, c.leaves, c.examined, c.seconds
+        ));
+    }
+    s
 }
 
 /// Runs `bench`.
@@ -81,40 +154,15 @@ pub fn run(args: &BenchArgs) -> Result<i32, Error> {
         .build()
         .map_err(|e| Error::input(format!("--jobs: {e}")))?;
     let threads = pool.current_num_threads();
-    let (claims, total) = pool.install(|| measure(args.repeat));
+    let (reference, near_third) = pool.install(|| measure(args.repeat));
     match args.format {
-        Format::Text => {
-            println!(
-                "verify --alpha-range {},{} (all claims), {threads} threads, best of {}",
-                REFERENCE_RANGE.0,
-                REFERENCE_RANGE.1,
-                args.repeat.max(1)
-            );
-            println!(
-                "{:<12} {:>10} {:>10} {:>14}",
-                "claim", "boxes", "seconds", "boxes/second"
-            );
-            for c in &claims {
-                println!(
-                    "{:<12} {:>10} {:>10.4} {:>14.0}",
-                    c.name.as_str(),
-                    c.boxes,
-                    c.seconds,
-                    c.boxes as f64 / c.seconds.max(1e-9)
-                );
-            }
-            println!("wall time of the reference run: {total:.3} s");
-        }
+        Format::Text => print!("{}", text(&reference, &near_third, threads)),
         Format::Json => {
             let doc = json!({
                 "threads": threads,
-                "wall_seconds": total,
-                "claims": claims.iter().map(|c| json!({
-                    "name": c.name.as_str(),
-                    "boxes": c.boxes,
-                    "seconds": c.seconds,
-                    "boxes_per_second": c.boxes as f64 / c.seconds.max(1e-9),
-                })).collect::<Vec<_>>(),
+                "repeat": args.repeat.max(1),
+                "reference": reference,
+                "attraction_near_one_third": near_third,
             });
             println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
         }

@@ -118,25 +118,25 @@ pub struct VerifyArgs {
     pub table_speed: f64,
 
     /// Maximum number of box splits from a root to a leaf (at most 64).
-    #[arg(long, value_name = "D", default_value_t = 56)]
+    #[arg(long, value_name = "D", default_value_t = crate::prover::DEFAULT_MAX_DEPTH)]
     pub max_depth: u32,
 
     /// Maximum number of leaves in one box tree; undecided boxes beyond it are reported as
     /// failed (inconclusive), never dropped.
-    #[arg(long, value_name = "N", default_value_t = 1 << 20)]
+    #[arg(long, value_name = "N", default_value_t = crate::prover::DEFAULT_MAX_BOXES)]
     pub max_boxes: u64,
 
     /// Maximum number of α tiles proved per claim.
-    #[arg(long, value_name = "N", default_value_t = 65536)]
+    #[arg(long, value_name = "N", default_value_t = crate::prover::DEFAULT_MAX_TILES)]
     pub max_tiles: usize,
 
     /// No more α splits for a claim once its proofs so far hold this many boxes in all; the
     /// remaining failed tiles are reported as failed (inconclusive).
-    #[arg(long, value_name = "N", default_value_t = 1 << 24)]
+    #[arg(long, value_name = "N", default_value_t = crate::prover::DEFAULT_MAX_TOTAL_BOXES)]
     pub max_total_boxes: u64,
 
     /// α tiles narrower than this are not split again when a claim fails on them.
-    #[arg(long, value_name = "W", default_value_t = 1.0 / 16777216.0)]
+    #[arg(long, value_name = "W", default_value_t = crate::prover::DEFAULT_MIN_ALPHA_WIDTH)]
     pub min_alpha_width: f64,
 }
 

@@ -14,6 +14,17 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+/// Default maximum depth of a box tree (`--max-depth`).
+pub const DEFAULT_MAX_DEPTH: u32 = 56;
+/// Default maximum leaves of one box tree (`--max-boxes`).
+pub const DEFAULT_MAX_BOXES: u64 = 1 << 20;
+/// Default maximum number of α tiles per claim (`--max-tiles`).
+pub const DEFAULT_MAX_TILES: usize = 65_536;
+/// Default total box budget per claim (`--max-total-boxes`).
+pub const DEFAULT_MAX_TOTAL_BOXES: u64 = 1 << 24;
+/// Default minimum α tile width (`--min-alpha-width`), 2⁻²⁴.
+pub const DEFAULT_MIN_ALPHA_WIDTH: f64 = 1.0 / 16_777_216.0;
+
 /// How far the prover may go.
 #[derive(Clone, Copy, Debug)]
 pub struct Options {
@@ -34,6 +45,23 @@ pub struct ClaimRun {
     pub tiles: Vec<(AlphaTile, TileProof)>,
     /// Wall time in seconds.
     pub seconds: f64,
+    /// Box tests run, including those of tiles that were split again.
+    pub examined: u64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            limits: Limits {
+                max_depth: DEFAULT_MAX_DEPTH,
+                max_leaves: DEFAULT_MAX_BOXES,
+                alpha_splittable: true,
+            },
+            min_alpha_width: DEFAULT_MIN_ALPHA_WIDTH,
+            max_tiles: DEFAULT_MAX_TILES,
+            max_total_boxes: DEFAULT_MAX_TOTAL_BOXES,
+        }
+    }
 }
 
 impl ClaimRun {
@@ -83,6 +111,7 @@ pub fn run_claim(
     let mut level: Vec<(AlphaTile, bool)> = vec![(range, false)];
     let mut proved_tiles = 0usize;
     let mut total_boxes = 0u64;
+    let mut examined = 0u64;
     let mut generation = 0u32;
     while !level.is_empty() {
         let proofs: Vec<TileProof> = level
@@ -95,6 +124,7 @@ pub fn run_claim(
         generation += 1;
         proved_tiles += level.len();
         total_boxes += proofs.iter().map(TileProof::boxes).sum::<u64>();
+        examined += proofs.iter().map(TileProof::examined).sum::<u64>();
         let wants_split = |(tile, parent_refuted): &(AlphaTile, bool), p: &TileProof| {
             !p.certified()
                 && tile.width() > opts.min_alpha_width
@@ -129,6 +159,7 @@ pub fn run_claim(
     ClaimRun {
         tiles: done,
         seconds: start.elapsed().as_secs_f64(),
+        examined,
     }
 }
 

@@ -98,6 +98,8 @@ pub struct Tree {
     pub max_depth: u32,
     /// Number of leaves that were not proved.
     pub failed: u64,
+    /// Number of box tests run to build the tree (its leaves and inner nodes).
+    pub examined: u64,
     /// A sample of them (`KEPT_FAILURES` at most): certified counterexamples first, then the
     /// deepest (smallest) boxes, in tree order.
     pub failures: Vec<FailedLeaf>,
@@ -192,6 +194,7 @@ pub fn build(test: &dyn BoxTest, root: Box2, budget: Budget) -> Tree {
             .par_iter()
             .map(|p| test.decide(&p.bx, depth))
             .collect();
+        tree.examined += current.len() as u64;
         let splits = decisions
             .iter()
             .filter(|d| matches!(d, Decision::Split(_)))

@@ -206,6 +206,8 @@ struct Graph {
     fixed: (I, I),
     limits: Limits,
     covers: Vec<ChartCover>,
+    /// Box tests run so far (classifications and image computations).
+    examined: u64,
 }
 
 /// What `Graph::solve` produced.
@@ -235,6 +237,7 @@ impl Graph {
             fixed: model::fixed_point(alpha),
             limits,
             covers: Vec::new(),
+            examined: 0,
         };
         for chart in [Chart::Impact, Chart::Flight, Chart::Rising] {
             let root = chart.full_box();
@@ -397,6 +400,7 @@ impl Graph {
             return false;
         };
         let (klo, khi) = (self.classify(chart, &lo), self.classify(chart, &hi));
+        self.examined += 2;
         let nodes = &mut self.covers[id.0].nodes;
         let lower = nodes.len() as u32;
         nodes.push(Node::Leaf {
@@ -560,7 +564,7 @@ impl Graph {
     }
 
     fn success(&self, ranks: &HashMap<LeafId, u32>, returns: u32) -> Outcome {
-        let covers = self
+        let mut covers: Vec<CoverProof> = self
             .covers
             .iter()
             .enumerate()
@@ -574,6 +578,7 @@ impl Graph {
                 }
             })
             .collect();
+        covers[0].tree.examined = self.examined;
         Outcome { covers, returns }
     }
 
@@ -634,6 +639,7 @@ impl Graph {
         for c in &mut covers {
             c.tree.trim_failures();
         }
+        covers[0].tree.examined = self.examined;
         Outcome { covers, returns: 0 }
     }
 }

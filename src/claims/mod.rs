@@ -128,6 +128,11 @@ impl TileProof {
                 .any(|c| c.tree.failures.iter().any(|f| f.witness.is_some()))
     }
 
+    /// Number of box tests run for this tile.
+    pub fn examined(&self) -> u64 {
+        self.covers.iter().map(|c| c.tree.examined).sum()
+    }
+
     /// Total number of leaves.
     pub fn boxes(&self) -> u64 {
         self.covers.iter().map(|c| c.tree.leaves).sum()

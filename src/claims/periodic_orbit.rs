@@ -88,7 +88,7 @@ fn krawczyk(k: u32, x: Box2, m: [f64; 2], y: [[f64; 2]; 2], alpha: I) -> Box2 {
         for (col, dc) in d.iter().enumerate() {
             let yj = yi[i][0] * j[0][col] + yi[i][1] * j[1][col];
             let delta = if i == col { ONE } else { ZERO };
-            acc = acc + (delta - yj) * *dc;
+            acc += (delta - yj) * *dc;
         }
         out[i] = acc;
     }
