@@ -23,8 +23,10 @@ pub enum Command {
     ///
     /// Claims: energy-loss (every state of β1 outside R loses at least |ΔE_sup(α)| at impact),
     /// invariance (f̄(R) ⊆ R), contraction (a neighbourhood 𝒦 of e1 in β1 ∩ R with f̄(𝒦) ⊆ 𝒦
-    /// and a contraction factor λ < 1). α is an interval: each claim is proved for every α of
-    /// every tile, never at samples.
+    /// and a contraction factor λ < 1), attraction (every orbit from R enters 𝒦; for α > 1/3
+    /// refuted by certified periodic orbits). Together they prove e1 globally asymptotically
+    /// stable (proofs/README.md). α is an interval: each claim is proved for every α of every
+    /// tile, never at samples.
     Verify(VerifyArgs),
     /// Show what a certificate claims, which claims failed and where (counterexample boxes in
     /// sampled and impact coordinates), optionally with a picture of the phase plane.
@@ -43,7 +45,8 @@ pub enum Command {
     /// unknown --claim, an --alpha outside the claim's tiles), or the picture could not be
     /// written (nothing is written then).
     Inspect(InspectArgs),
-    /// Measure boxes per second for each claim and the wall time of the reference run.
+    /// Measure box tests per second for each claim, the wall time of the reference runs
+    /// (α ∈ [0, 0.3333] and [0, 0.333332]) and the cost of attraction as α → 1/3.
     Bench(BenchArgs),
     /// Certify the puck juggler (Bühler, Koditschek & Kindlmann 1988) at a task point: fixed
     /// point (Prop. 3.1), Jacobians by AD, controllability (Prop. 3.2, also over parameter
@@ -77,7 +80,8 @@ pub struct VerifyArgs {
     )]
     pub alpha_range: String,
 
-    /// Comma-separated claims to prove: energy-loss, invariance, contraction (default: all).
+    /// Comma-separated claims to prove: energy-loss, invariance, contraction, attraction
+    /// (default: all).
     #[arg(long, value_name = "LIST")]
     pub claims: Option<String>,
 
