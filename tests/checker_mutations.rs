@@ -31,16 +31,22 @@ fn prove(args: &[&str]) -> (PathBuf, tempfile::TempDir) {
     (files.remove(0), dir)
 }
 
-/// The claims this checker knows.
+/// The claims of the random-tile test (attraction has its own).
 const CLAIMS: &str = "energy-loss,invariance,contraction";
 
 struct Base {
-    /// α ∈ [0, 0.3333], all three claims, every tile certified.
+    /// α ∈ [0, 0.3333], all four claims, every tile certified.
     full: Vec<u8>,
     /// energy-loss with the paper's bound on [0.2, 0.25]: failed tiles with witnesses.
     paper: Vec<u8>,
     /// The point range [0.25, 0.25].
     point: Vec<u8>,
+    /// attraction on [0.3, 0.32]: one certified tile with ranks up to 9.
+    ranked: Vec<u8>,
+    /// attraction on [0.4, 0.41]: two tiles refuted by certified period-2 orbits.
+    refuted: Vec<u8>,
+    /// attraction on [0.3, 0.34]: certified, failed and refuted tiles.
+    mixed: Vec<u8>,
 }
 
 fn base() -> &'static Base {
@@ -51,7 +57,7 @@ fn base() -> &'static Base {
             std::fs::read(p).unwrap()
         };
         Base {
-            full: read(&["--claims", CLAIMS, "--alpha-range", "0,0.3333"]),
+            full: read(&["--alpha-range", "0,0.3333"]),
             paper: read(&[
                 "--claims",
                 "energy-loss",
@@ -65,6 +71,9 @@ fn base() -> &'static Base {
                 "4",
             ]),
             point: read(&["--claims", CLAIMS, "--alpha-range", "0.25,0.25"]),
+            ranked: read(&["--claims", "attraction", "--alpha-range", "0.3,0.32"]),
+            refuted: read(&["--claims", "attraction", "--alpha-range", "0.4,0.41"]),
+            mixed: read(&["--claims", "attraction", "--alpha-range", "0.3,0.34"]),
         }
     })
 }
@@ -215,7 +224,7 @@ fn root_endpoints_are_fixed() {
 fn alpha_tiles_must_chain() {
     let full = &base().full;
     let m = mutated(full, |v| {
-        claim(v, "energy-loss")["tiles"][0]["alpha"][1] = json!(0.08)
+        claim(v, "invariance")["tiles"][0]["alpha"][1] = json!(0.08)
     });
     rejected(
         "tile end",
@@ -228,12 +237,12 @@ fn alpha_tiles_must_chain() {
     });
     rejected("first tile start", 1, "not alpha_range", &m);
     let m = mutated(full, |v| {
-        let tiles = claim(v, "energy-loss")["tiles"].as_array_mut().unwrap();
+        let tiles = claim(v, "invariance")["tiles"].as_array_mut().unwrap();
         tiles.remove(1);
     });
     rejected("tile dropped", 1, "does not start", &m);
     let m = mutated(full, |v| {
-        claim(v, "energy-loss")["tiles"]
+        claim(v, "invariance")["tiles"]
             .as_array_mut()
             .unwrap()
             .swap(0, 1)
@@ -276,16 +285,17 @@ fn dropped_and_duplicated_leaves() {
     rejected("leaf dropped", 1, "tree code ends", &m);
     let m = mutated(full, |v| {
         let t = &mut cover(v, "invariance", 0, 0)["tree"];
-        assert_eq!(t, "111obbb");
-        *t = json!("111oobbb");
+        let code = t.as_str().unwrap();
+        let i = code.find(|c: char| c.is_ascii_lowercase()).unwrap();
+        *t = json!(format!("{}{}", &code[..=i], &code[i..]));
     });
     rejected("leaf duplicated", 1, "cover 0 (impact)", &m);
     let m = mutated(full, |v| {
-        cover(v, "energy-loss", 2, 0)["leaves"] = json!(16)
+        cover(v, "energy-loss", 0, 0)["leaves"] = json!(16)
     });
     rejected("leaf count", 1, "leaves and depth", &m);
     let m = mutated(full, |v| {
-        cover(v, "energy-loss", 2, 0)["max_depth"] = json!(7)
+        cover(v, "energy-loss", 0, 0)["max_depth"] = json!(7)
     });
     rejected("depth", 1, "leaves and depth", &m);
 }
@@ -328,10 +338,10 @@ fn leaves_with_false_letters() {
         &relabel("energy-loss", 0, 0, 'm', 'b'),
     );
     rejected(
-        "o as b",
+        "b as o",
         1,
-        "E(f̄(b̄)) ≤ E_c(α) fails",
-        &relabel("invariance", 0, 0, 'o', 'b'),
+        "E(b̄) > E_c(α) fails",
+        &relabel("invariance", 0, 0, 'b', 'o'),
     );
     rejected(
         "letter of another claim",
@@ -578,7 +588,8 @@ fn the_command_line_reports_one_line_and_exit_codes() {
     std::fs::write(
         &bad,
         mutated(&base().full, |v| {
-            cover(v, "invariance", 0, 0)["tree"] = json!("111bbbb")
+            let c = cover(v, "invariance", 0, 0);
+            (c["tree"], c["leaves"], c["max_depth"]) = (json!("111xbbb"), json!(4), json!(3));
         }),
     )
     .unwrap();
@@ -610,10 +621,17 @@ fn the_command_line_reports_one_line_and_exit_codes() {
         (1, 1, 1),
         "{err}"
     );
+    let tile = value(&base().full)["claims"][1]["tiles"][0]["alpha"].clone();
+    let tile = format!(
+        "tile α ∈ [{:?}, {:?}]",
+        tile[0].as_f64().unwrap(),
+        tile[1].as_f64().unwrap()
+    );
     assert!(
         err.contains("claim \"invariance\"")
-            && err.contains("tile α ∈ [0.0, 0.083325]")
-            && err.contains("path LLL"),
+            && err.contains(&tile)
+            && err.contains("path LLL")
+            && err.contains("unproved leaf in a certified tile"),
         "{err}"
     );
     let (code, _, _) = run(&[&dir.path().join("missing.json")]);
@@ -670,6 +688,342 @@ fn merged_leaves_are_proved_by_local_subdivision() {
     assert!(refined > 0, "no merged leaf needed local subdivision");
 }
 
+/// Tile `t` of the attraction claim.
+fn attraction_tile(v: &mut Value, t: usize) -> &mut Value {
+    &mut claim(v, "attraction")["tiles"][t]
+}
+
+/// The ranked certificate with the ranks string of cover `k` replaced by `f(ranks)`.
+fn with_ranks(k: usize, f: impl FnOnce(&str) -> String) -> Vec<u8> {
+    mutated(&base().ranked, |v| {
+        let r = &mut attraction_tile(v, 0)["covers"][k]["ranks"];
+        *r = json!(f(r.as_str().unwrap()));
+    })
+}
+
+/// The refuted certificate with the orbit of its first tile edited by `f`.
+fn with_orbit(f: impl FnOnce(&mut Value)) -> Vec<u8> {
+    mutated(&base().refuted, |v| {
+        f(&mut attraction_tile(v, 0)["parameters"]["periodic_orbit"])
+    })
+}
+
+#[test]
+fn attraction_certificates_validate_and_report_refutations() {
+    let b = base();
+    let s = impactcheck::check_bytes(&b.ranked).unwrap();
+    assert!(
+        s.claims[0].certified && s.stats.proved > 200,
+        "{}",
+        s.line("r")
+    );
+    let s = impactcheck::check_bytes(&b.refuted).unwrap();
+    assert_eq!(
+        (s.stats.orbits, s.claims[0].refuted.clone()),
+        (2, vec![[0.4, 0.41]])
+    );
+    assert!(
+        s.line("r")
+            .contains("refuted on [0.4, 0.41] by certified period-2 orbits"),
+        "{}",
+        s.line("r")
+    );
+    let s = impactcheck::check_bytes(&b.mixed).unwrap();
+    let line = s.line("m");
+    assert!(
+        line.contains("attraction failed (certified on [0.3, ") && line.contains("; refuted on ["),
+        "{line}"
+    );
+    let v = value(&b.mixed);
+    let tiles = v["claims"][0]["tiles"].as_array().unwrap();
+    let plain = tiles
+        .iter()
+        .filter(|t| t["status"] == "failed" && t["parameters"].get("periodic_orbit").is_none());
+    assert!(
+        plain.count() > 0,
+        "failed tiles without an orbit claim nothing"
+    );
+}
+
+#[test]
+fn attraction_rank_mutations() {
+    let v = value(&base().ranked);
+    let tile = &v["claims"][0]["tiles"][0];
+    let returns = tile["parameters"]["returns"].as_u64().unwrap();
+    assert!(returns >= 3, "{returns}");
+    let digit = |n: u64| char::from(b"0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZ"[n as usize]);
+    rejected(
+        "a rank above returns",
+        1,
+        "the largest rank is 61",
+        &with_ranks(1, |r| format!("z{}", &r[1..])),
+    );
+    // A prover rank n ≥ 2 is 1 + the largest rank the image meets, so 1 breaks the order.
+    let r1 = tile["covers"][1]["ranks"].as_str().unwrap();
+    let i = r1
+        .chars()
+        .position(|c| c >= '2' && c < digit(returns))
+        .unwrap();
+    let lower = |r: &str| format!("{}1{}", &r[..i], &r[i + 1..]);
+    rejected(
+        "a rank lowered to 1",
+        1,
+        "of rank < 1",
+        &with_ranks(1, lower),
+    );
+    let m = mutated(&base().ranked, |v| {
+        for k in 1..4 {
+            let r = &mut attraction_tile(v, 0)["covers"][k]["ranks"];
+            *r = json!(digit(returns).to_string().repeat(r.as_str().unwrap().len()));
+        }
+    });
+    rejected(
+        "every rank raised to returns",
+        1,
+        "(iii) the image meets",
+        &m,
+    );
+    let dropped = |r: &str| r[..r.len() - 1].to_string();
+    rejected(
+        "a rank dropped",
+        1,
+        "its rank is missing",
+        &with_ranks(2, dropped),
+    );
+    rejected(
+        "a rank added",
+        1,
+        "more digits",
+        &with_ranks(3, |r| format!("{r}1")),
+    );
+    rejected(
+        "rank 0",
+        1,
+        "not a base-62 digit ≥ 1",
+        &with_ranks(1, |r| format!("0{}", &r[1..])),
+    );
+    rejected(
+        "not a digit",
+        1,
+        "not a base-62 digit",
+        &with_ranks(1, |r| format!("-{}", &r[1..])),
+    );
+    let m = mutated(&base().ranked, |v| {
+        let c = attraction_tile(v, 0)["covers"][1].as_object_mut().unwrap();
+        c.remove("ranks");
+    });
+    rejected("ranks missing", 1, "needs ranks", &m);
+    let m = mutated(&base().ranked, |v| {
+        attraction_tile(v, 0)["covers"][0]["ranks"] = json!("")
+    });
+    rejected(
+        "ranks on the 𝒦 cover",
+        1,
+        "ranks belong to attraction covers",
+        &m,
+    );
+    for delta in [1, -1] {
+        let m = mutated(&base().ranked, |v| {
+            attraction_tile(v, 0)["parameters"]["returns"] = json!(returns as i64 + delta)
+        });
+        rejected("returns changed", 1, "returns is", &m);
+    }
+}
+
+#[test]
+fn attraction_letter_and_root_mutations() {
+    let ranked = &base().ranked;
+    let relabel = |k: usize, f: fn(&str) -> String| {
+        mutated(ranked, move |v| {
+            let t = &mut attraction_tile(v, 0)["covers"][k]["tree"];
+            *t = json!(f(t.as_str().unwrap()));
+        })
+    };
+    // The first `from` leaf of cover k as `to`, with a rank digit removed or '1' inserted.
+    let relettered = |k: usize, from: char, to: char| {
+        mutated(ranked, move |v| {
+            let c = &mut attraction_tile(v, 0)["covers"][k];
+            let (tree, ranks) = (c["tree"].as_str().unwrap(), c["ranks"].as_str().unwrap());
+            let i = tree.find(from).unwrap();
+            let j = tree[..i].matches('a').count();
+            let mut ranks = ranks.to_string();
+            if from == 'a' {
+                ranks.remove(j);
+            }
+            if to == 'a' {
+                ranks.insert(j, '1');
+            }
+            let tree = format!("{}{to}{}", &tree[..i], &tree[i + 1..]);
+            (c["ranks"], c["tree"]) = (json!(ranks), json!(tree));
+        })
+    };
+    let swap = |t: &str| {
+        let (i, j) = (t.find('k').unwrap(), t.find('a').unwrap());
+        let mut b = t.as_bytes().to_vec();
+        b.swap(i, j);
+        String::from_utf8(b).unwrap()
+    };
+    rejected("k and a swapped", 1, "fails", &relabel(1, swap));
+    rejected("a as o", 1, "E(b̄) > E_c(α) fails", &relettered(2, 'a', 'o'));
+    rejected("a as k", 1, "b̄ ∈ 𝒦(α)", &relettered(2, 'a', 'k'));
+    rejected("o as k", 1, "b̄ ∈ 𝒦(α)", &relettered(1, 'o', 'k'));
+    rejected(
+        "o as a of rank 1",
+        1,
+        "not o, k or a of rank < 1",
+        &relettered(1, 'o', 'a'),
+    );
+    rejected(
+        "c as k",
+        1,
+        "letter not valid",
+        &relabel(0, |t| t.replacen('c', "k", 1)),
+    );
+    let m = mutated(ranked, |v| {
+        attraction_tile(v, 0)["covers"][2]["root"][0][0] = json!(0.5)
+    });
+    rejected("flight root moved", 1, "not the full chart", &m);
+    let m = mutated(ranked, |v| {
+        let root = &mut attraction_tile(v, 0)["covers"][0]["root"];
+        root[1][1] = json!(root[1][1].as_f64().unwrap() - 0.01);
+    });
+    rejected("𝒦 root shrunk", 1, "𝒦(α) ⊆ root", &m);
+    let m = mutated(ranked, |v| {
+        attraction_tile(v, 0)["parameters"]["radius"] = json!(1.5)
+    });
+    rejected("larger ρ", 1, "fails", &m);
+    let m = mutated(ranked, |v| {
+        attraction_tile(v, 0)["covers"]
+            .as_array_mut()
+            .unwrap()
+            .pop();
+    });
+    rejected(
+        "a certified tile without its rising cover",
+        1,
+        "3 covers",
+        &m,
+    );
+}
+
+#[test]
+fn orbit_refutation_mutations() {
+    let shrink = |o: &mut Value| {
+        let (c, x) = (o["centre"].clone(), &mut o["krawczyk_box"]);
+        for d in 0..2 {
+            let (m, lo, hi) = (
+                c[d].as_f64().unwrap(),
+                x[d][0].as_f64().unwrap(),
+                x[d][1].as_f64().unwrap(),
+            );
+            x[d] = json!([m - 0.3 * (m - lo), m + 0.3 * (hi - m)]);
+        }
+    };
+    rejected(
+        "Krawczyk box shrunk",
+        1,
+        "Krawczyk test 𝒦r(X) ⊆ int X fails",
+        &with_orbit(shrink),
+    );
+    rejected(
+        "period 3",
+        1,
+        "K states",
+        &with_orbit(|o| o["period"] = json!(3)),
+    );
+    let period3 = |o: &mut Value| {
+        o["period"] = json!(3);
+        let s = o["states"][1].clone();
+        let f = |i: usize, j: usize| s[i][j].as_f64().unwrap();
+        let next = json!([
+            [f(0, 0) + 2.0 * f(1, 0) - 2.0, f(0, 1) + 2.0 * f(1, 1) - 2.0],
+            [f(1, 0) - 2.0, f(1, 1) - 2.0]
+        ]);
+        o["states"].as_array_mut().unwrap().push(next);
+    };
+    rejected(
+        "period 3 with a third state",
+        1,
+        "Krawczyk test",
+        &with_orbit(period3),
+    );
+    let moved =
+        |o: &mut Value| o["states"][1][0][0] = json!(o["states"][1][0][0].as_f64().unwrap() + 0.01);
+    rejected(
+        "state 1 moved",
+        1,
+        "state 1: X_j ⊇ image",
+        &with_orbit(moved),
+    );
+    // Widened state boxes still enclose the orbit, but no longer lie in their branch.
+    rejected(
+        "state 0 widened out of β1",
+        1,
+        "state 0: g < 0 (β1) fails",
+        &with_orbit(|o| o["states"][0][1][1] = json!(1.0)),
+    );
+    rejected(
+        "state 1 widened out of β2",
+        1,
+        "state 1: g ≥ 0 (β2) fails",
+        &with_orbit(|o| o["states"][1][0][0] = json!(0.0)),
+    );
+    rejected(
+        "state 1 widened out of R",
+        1,
+        "state 1: E ≤ E_c(α) fails",
+        &with_orbit(|o| o["states"][1][0][1] = json!(10.0)),
+    );
+    rejected(
+        "centre outside",
+        1,
+        "around the centre",
+        &with_orbit(|o| o["centre"][0] = json!(5.0)),
+    );
+    rejected(
+        "period null",
+        1,
+        "parameters",
+        &with_orbit(|o| o["period"] = Value::Null),
+    );
+    let m = mutated(&base().refuted, |v| {
+        v["alpha_range"][0] = json!(0.3);
+        attraction_tile(v, 0)["alpha"][0] = json!(0.3);
+    });
+    rejected("tile widened below 1/3", 1, "Krawczyk test", &m);
+    let m = mutated(&base().refuted, |v| {
+        let tiles = claim(v, "attraction")["tiles"].as_array_mut().unwrap();
+        tiles.remove(1);
+        tiles[0]["alpha"][1] = json!(0.41);
+    });
+    rejected("two tiles merged", 1, "fails", &m);
+    let m = mutated(&base().refuted, |v| {
+        attraction_tile(v, 0)["parameters"]["weight"] = json!(2.0)
+    });
+    rejected("𝒦 parameters beside an orbit", 1, "only parameter", &m);
+    let m = mutated(&base().refuted, |v| {
+        attraction_tile(v, 0)["status"] = json!("certified")
+    });
+    rejected("a refuted tile marked certified", 1, "0 covers", &m);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 6, .. ProptestConfig::default() })]
+
+    /// The prover's attraction certificates of random α tiles validate: certified below 1/3,
+    /// refuted by certified orbits above it.
+    #[test]
+    fn attraction_certificates_of_random_tiles_validate(x in 0.0f64..1.0, above in any::<bool>(), width in 0.0f64..0.004) {
+        let lo = if above { 0.34 + 0.6 * x } else { 0.32 * x };
+        let range = format!("{},{}", lo, lo + width);
+        let (path, _dir) = prove(&["--claims", "attraction", "--alpha-range", &range]);
+        let s = impactcheck::check_bytes(&std::fs::read(path).unwrap());
+        let s = s.map_err(|e| TestCaseError::fail(format!("{range}: {e}")))?;
+        let c = &s.claims[0];
+        prop_assert!(if above { c.refuted == vec![[lo, lo + width]] } else { c.certified }, "{}: {}", range, s.line("r"));
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 4, .. ProptestConfig::default() })]
 
@@ -691,8 +1045,9 @@ proptest! {
 
     /// No byte of a real certificate, changed to anything, makes the checker panic.
     #[test]
-    fn no_byte_mutation_panics(i in 0usize..1 << 20, byte in any::<u8>()) {
-        let mut bytes = base().full.clone();
+    fn no_byte_mutation_panics(i in 0usize..1 << 20, byte in any::<u8>(), which in 0usize..3) {
+        let b = base();
+        let mut bytes = [&b.full, &b.ranked, &b.refuted][which].clone();
         let n = bytes.len();
         bytes[i % n] = byte;
         let (code, _) = check(&bytes);

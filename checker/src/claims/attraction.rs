@@ -46,8 +46,9 @@ struct Parameters {
 /// The charts of covers 1–3.
 const CHARTS: [Chart; 3] = [Chart::Impact, Chart::Flight, Chart::Rising];
 
-/// Overlap-search steps allowed per kept node (plus a fixed allowance) in one tile.
-const STEPS_PER_NODE: u64 = 4096;
+/// Overlap-search steps allowed per kept node of a tile (plus a fixed allowance); prover
+/// certificates use about 30, a search from the root costs about twice the depth.
+const STEPS_PER_NODE: u64 = 1024;
 
 struct Attraction;
 

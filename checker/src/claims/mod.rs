@@ -126,7 +126,10 @@ pub fn kind(name: &str, settings: &Value) -> Result<Box<dyn ClaimKind>, String> 
 
 /// Parses settings or parameters into a strict record.
 pub fn strict<T: serde::de::DeserializeOwned>(what: &str, v: &Value) -> Result<T, String> {
-    serde_json::from_value(v.clone()).map_err(|e| format!("{what} {v}: {e}"))
+    serde_json::from_value(v.clone()).map_err(|e| {
+        let text: String = v.to_string().chars().take(120).collect();
+        format!("{what} {text}: {e}")
+    })
 }
 
 /// Constants of a tile shared by the claims: α, E_c(α), s = √(2(1 + α)).
