@@ -311,6 +311,25 @@ mod tests {
         }
     }
 
+    /// The Jacobian of one flight too few: −αA_{2K−2} in place of −αA_{2K}.
+    struct ShortJacobian;
+    impl Identity for ShortJacobian {
+        fn eval<T: Num>(&self, x: [T; VARS]) -> (&'static str, T, T) {
+            let [h, v, a] = x;
+            let p = c::return_map(3, Dual::cst(h), Dual::var(v), Dual::cst(a.clone()));
+            let j = c::return_jacobian(2, a)[0][1].clone();
+            ("∂P₁/∂v = −2(K − 1)α", p.0.d, j)
+        }
+    }
+
+    #[test]
+    fn return_jacobians_hold_and_a_wrong_one_is_rejected() {
+        for k in [2, 3, 17, crate::claims::periodic_orbit::MAX_PERIOD] {
+            return_jacobian(k).unwrap();
+        }
+        assert!(establish(&ShortJacobian).unwrap_err().contains("fails"));
+    }
+
     #[test]
     fn wrong_identities_are_rejected() {
         assert!(establish(&PaperSupremum).unwrap_err().contains("fails"));

@@ -349,6 +349,43 @@ mod tests {
     }
 
     #[test]
+    fn kept_trees_find_the_leaves_a_box_meets() {
+        let mut t = Tree::default();
+        decode(unit(), "0b1ox", |n| {
+            t.push(n.bx, n.c, 0);
+            Ok(())
+        })
+        .unwrap();
+        t.link();
+        let hits = |q: Bx| {
+            let mut out = Vec::new();
+            let budget = std::cell::Cell::new(100);
+            t.meeting(&q, &budget, |n| {
+                out.push(n.c);
+                Ok(())
+            })
+            .unwrap();
+            out
+        };
+        let q = |a: f64, b: f64, c: f64, d: f64| Bx {
+            lo: [a, c],
+            hi: [b, d],
+        };
+        assert_eq!(hits(q(0.75, 0.8, 0.1, 0.2)), b"o");
+        assert_eq!(hits(q(0.6, 0.7, 0.6, 0.7)), b"x");
+        assert_eq!(
+            hits(q(0.5, 0.5, 0.5, 0.5)),
+            b"box",
+            "closed boxes meet at a corner"
+        );
+        assert_eq!(hits(q(0.0, 1.0, 0.0, 1.0)), b"box");
+        assert!(hits(q(2.0, 3.0, 0.0, 1.0)).is_empty());
+        let budget = std::cell::Cell::new(3);
+        let e = t.meeting(&unit(), &budget, |_| Ok(()));
+        assert!(e.unwrap_err().contains("budget"));
+    }
+
+    #[test]
     fn visitor_errors_stop_decoding() {
         let e = decode(unit(), "0bo", |l| {
             if l.c == b'o' {

@@ -148,6 +148,9 @@ fn sampled(chart: Chart, x: I, v: I) -> (I, I) {
 fn in_chart(chart: Chart, h: &I, v: &I) -> Option<Bx> {
     let full = chart.full_box()?;
     let (h, v) = (h.meet(&I::new(0.0, f64::INFINITY)), v.meet(&full.side(1)));
+    if h.is_empty() || v.is_empty() {
+        return None;
+    }
     let positive = |x: &I| x.inf().is_some_and(|a| *a > 0);
     let x = match chart {
         // τ = β̄/(1 − v); at v = 1 the chart points have β̄ = 0 and any τ.
@@ -248,5 +251,55 @@ impl TileRules for Rules {
             b'a' => self.attracted(chart, rank, x, v),
             _ => Err("no such rule".into()),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const INF: f64 = f64::INFINITY;
+
+    fn bx(b: Option<Bx>) -> Option<[f64; 4]> {
+        b.map(|b| [b.lo[0], b.hi[0], b.lo[1], b.hi[1]])
+    }
+
+    #[test]
+    fn sampled_boxes_in_chart_coordinates() {
+        let (h, v) = (I::new(1.0, 2.0), I::new(-1.0, 0.0));
+        assert_eq!(
+            bx(in_chart(Chart::Impact, &h, &v)),
+            Some([0.5, 2.0, -1.0, 0.0])
+        );
+        assert_eq!(
+            bx(in_chart(Chart::Flight, &h, &v)),
+            Some([0.0, 0.0, -1.0, 0.0])
+        );
+        assert_eq!(bx(in_chart(Chart::Rising, &h, &v)), None);
+        // v reaches 1: τ ≥ inf β̄/sup(1 − v), unless β̄ may be 0 (then any τ).
+        let v = I::new(0.5, 3.0);
+        assert_eq!(
+            bx(in_chart(Chart::Impact, &h, &v)),
+            Some([2.0, 2.0, 0.5, 1.0])
+        );
+        let h0 = I::new(0.0, 2.0);
+        assert_eq!(
+            bx(in_chart(Chart::Impact, &h0, &v)),
+            Some([0.0, 2.0, 0.5, 1.0])
+        );
+        assert_eq!(bx(in_chart(Chart::Impact, &h, &I::new(1.0, 3.0))), None);
+        assert_eq!(
+            bx(in_chart(Chart::Rising, &h, &v)),
+            Some([1.0, 2.0, 1.0, 3.0])
+        );
+        assert_eq!(
+            bx(in_chart(
+                Chart::Flight,
+                &I::new(5.0, INF),
+                &I::new(-INF, 1.0)
+            )),
+            Some([0.0, INF, -INF, 1.0])
+        );
+        assert_eq!(bx(in_chart(Chart::Impact, &I::new(-2.0, -1.0), &v)), None);
     }
 }
