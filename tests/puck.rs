@@ -332,6 +332,53 @@ fn recheck(c: &serde_json::Value) {
     assert!(containment::check_set(&setup).is_empty());
     let leaves = tree::leaves(containment::root(r), ct["tree"].as_str().unwrap()).unwrap();
     assert_eq!(leaves.len() as u64, ct["leaves"].as_u64().unwrap());
+    // Floating-point sanity check of the theorem: orbits from sample points of S_r stay in S_r
+    // and converge (this is not the proof, the leaves below are).
+    let lmat = setup.l;
+    let eta_of = |w: &[f64; 4], ws: &[f64; 4]| -> f64 {
+        (0..4)
+            .map(|i| {
+                (i..4)
+                    .map(|k| lmat[k][i] * (w[k] - ws[k]))
+                    .sum::<f64>()
+                    .powi(2)
+            })
+            .sum::<f64>()
+            .sqrt()
+    };
+    let ws = setup.w_star.map(|v| v.mid());
+    let sim = impactcert::puck::simulate::Loop {
+        alpha,
+        w_star: ws,
+        u_star: setup.u_star.map(|v| v.mid()),
+        k,
+        plane: setup.plane,
+    };
+    let lt_inv = nalgebra::Matrix4::from_fn(|i, j| lmat[j][i])
+        .try_inverse()
+        .unwrap();
+    let mut seed: u64 = 12345;
+    for _ in 0..200 {
+        let mut e = [0.0; 4];
+        for v in e.iter_mut() {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            *v = (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
+        }
+        let n = e.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let eta = nalgebra::Vector4::from_column_slice(&e) * (0.999 * r / n);
+        let y = lt_inv * eta;
+        let mut w: [f64; 4] = std::array::from_fn(|i| ws[i] + y[i]);
+        let mut d = eta_of(&w, &ws);
+        for _ in 0..60 {
+            w = sim.step(&w).expect("a physical impact inside the plane");
+            let d2 = eta_of(&w, &ws);
+            // Rounding of the state (|w*| ≈ 10) puts a floor of ~1e-14 under d.
+            assert!(d2 <= setup.lambda * d + 1e-12, "{d2} > λ {d}");
+            d = d2;
+        }
+    }
     for (b, letter) in leaves {
         let eta = b.sides();
         match letter {

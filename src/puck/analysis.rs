@@ -113,6 +113,10 @@ pub struct Containment {
     pub lambda: f64,
     /// The shape parameter ρ_P: P solves (A_cl/ρ_P)ᵀ P (A_cl/ρ_P) − P = −Q.
     pub rho_p: f64,
+    /// The weights of Q chosen (scaled coordinates).
+    pub q_weights: [f64; 4],
+    /// The quick search: each candidate's certified ż half-width (%), if any.
+    pub q_search: Vec<([f64; 4], Option<f64>)>,
     /// The search.
     pub search: Search,
     /// The base setup (radius unset).
@@ -152,16 +156,42 @@ pub struct Analysis {
     pub outer: Option<(f64, Failure)>,
 }
 
-/// The Q of the containment Lyapunov equation: the identity in the coordinates scaled by the
+/// The Q of the containment Lyapunov equation: diag(weights) in the coordinates scaled by the
 /// length 2h and the speed √(2h) (so the shape of S_r does not depend on the units).
-pub fn q_matrix(h: f64) -> Matrix4<f64> {
+pub fn q_matrix(h: f64, weights: [f64; 4]) -> Matrix4<f64> {
     let l = 2.0 * h;
     Matrix4::from_diagonal(&nalgebra::Vector4::new(
-        1.0 / (l * l),
-        1.0 / (l * l),
-        1.0 / l,
-        1.0 / l,
+        weights[0] / (l * l),
+        weights[1] / (l * l),
+        weights[2] / l,
+        weights[3] / l,
     ))
+}
+
+/// The weights (x, z, ẋ, ż) of Q tried for the Lyapunov set, in this order (`proofs/puck.md`
+/// §9): penalizing ẋ shrinks S_r across the direction where the bar rotation couples the
+/// coordinates most, which leaves room along ż.
+pub const Q_WEIGHTS: [[f64; 4]; 6] = [
+    [1.0, 1.0, 1.0, 1.0],
+    [1.0, 1.0, 4.0, 1.0],
+    [1.0, 1.0, 16.0, 1.0],
+    [1.0, 1.0, 32.0, 1.0],
+    [0.25, 1.0, 32.0, 1.0],
+    [1.0, 1.0, 64.0, 1.0],
+];
+
+/// The factor L (lower triangular) of the Stein solution for Q(weights), and that solution.
+fn lyapunov_factor(
+    acl: &Matrix4<f64>,
+    rho_p: f64,
+    h: f64,
+    weights: [f64; 4],
+) -> Option<([[f64; 4]; 4], [[f64; 4]; 4])> {
+    let pm = lyapunov::solve_stein(&(acl / rho_p), &q_matrix(h, weights))?;
+    let lm = pm.cholesky()?.l();
+    let p = std::array::from_fn(|i| std::array::from_fn(|j| pm[(i, j)]));
+    let l = std::array::from_fn(|i| std::array::from_fn(|j| if j <= i { lm[(i, j)] } else { 0.0 }));
+    Some((p, l))
 }
 
 /// Runs the analysis.
@@ -234,13 +264,7 @@ pub fn analyse(t: Task, s: &Settings, progress: &crate::prover::Progress) -> Ana
             let rho_est = sp.bound.as_ref().map_or(0.5, |b| b.rho);
             let rho_p = (0.5 * (rho_est + 1.0)).min(s.lambda);
             let acl = Matrix4::from_fn(|i, j| sp.a_cl[i][j].mid());
-            let pm = lyapunov::solve_stein(&(acl / rho_p), &q_matrix(t.h))?;
-            let lm = pm.cholesky()?.l();
-            let p: [[f64; 4]; 4] = std::array::from_fn(|i| std::array::from_fn(|j| pm[(i, j)]));
-            let l: [[f64; 4]; 4] = std::array::from_fn(|i| {
-                std::array::from_fn(|j| if j <= i { lm[(i, j)] } else { 0.0 })
-            });
-            let setup = Setup {
+            let setup_for = |l: [[f64; 4]; 4]| Setup {
                 alpha,
                 w_star,
                 u_star,
@@ -251,6 +275,38 @@ pub fn analyse(t: Task, s: &Settings, progress: &crate::prover::Progress) -> Ana
                 plane: s.plane,
                 max_depth: s.max_depth,
             };
+            // A quick search (an eighth of the budget, 3 bisections) for each Q of
+            // `Q_WEIGHTS`; the full search runs with the weights that certified the widest
+            // ż half-width (the first on ties).
+            let mut q_search = Vec::new();
+            let mut best: Option<([f64; 4], f64)> = None;
+            for w in Q_WEIGHTS {
+                let Some((_, l)) = lyapunov_factor(&acl, rho_p, t.h, w) else {
+                    q_search.push((w, None));
+                    continue;
+                };
+                let quick = radius::search(
+                    &setup_for(l),
+                    0.01 * zdot.abs() * l[3][3],
+                    s.bisection_steps.min(3),
+                    (s.max_leaves / 8).max(1024),
+                    &|| {},
+                );
+                let pct = quick
+                    .certified
+                    .as_ref()
+                    .map(|p| p.r / l[3][3] / zdot.abs() * 100.0);
+                q_search.push((w, pct));
+                if let Some(v) = pct {
+                    if best.is_none_or(|(_, b)| v > b) {
+                        best = Some((w, v));
+                    }
+                }
+                progress.advance(0.0);
+            }
+            let weights = best.map_or(Q_WEIGHTS[0], |(w, _)| w);
+            let (p, l) = lyapunov_factor(&acl, rho_p, t.h, weights)?;
+            let setup = setup_for(l);
             let r0 = 0.01 * zdot.abs() * l[3][3];
             let search = radius::search(&setup, r0, s.bisection_steps, s.max_leaves, &|| {
                 progress.advance(0.0)
@@ -260,6 +316,8 @@ pub fn analyse(t: Task, s: &Settings, progress: &crate::prover::Progress) -> Ana
                 l,
                 lambda: s.lambda,
                 rho_p,
+                q_weights: weights,
+                q_search,
                 search,
                 setup,
             })

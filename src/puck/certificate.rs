@@ -160,6 +160,8 @@ pub fn document(a: &Analysis, display_gravity: f64) -> Value {
                 "l": ct.l,
                 "p_float": ct.p,
                 "rho_p": ct.rho_p,
+                "q_weights": ct.q_weights,
+                "q_search": ct.q_search.iter().map(|(w, v)| json!({"weights": w, "zdot_halfwidth_percent": v})).collect::<Vec<_>>(),
                 "lambda": ct.lambda,
                 "plane": {"x": s.plane.x, "z": s.plane.z},
                 "k": ct.setup.k,

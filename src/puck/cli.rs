@@ -514,9 +514,10 @@ pub fn text(r: &Request, a: &Analysis, doc: &serde_json::Value) -> String {
                 "containment",
                 status(st(4)),
                 cert.map_or("no radius certified".into(), |p| format!(
-                    "r = {:.6e} (λ = {}, {} boxes): ż half-width {:.4} % of |ż*|",
+                    "r = {:.6e} (λ = {}, Q weights {:?}, {} boxes): ż half-width {:.4} % of |ż*|",
                     p.r,
                     ct.lambda,
+                    ct.q_weights,
                     p.tree.as_ref().map_or(0, |t| t.leaves),
                     ct.zdot_halfwidth_percent(p.r, zd)
                 )),
@@ -630,10 +631,10 @@ pub fn run(args: &PuckArgs) -> Result<i32, Error> {
     if let Some((ratios, alphas)) = sweep {
         return pool.install(|| super::sweep::run(&req, &ratios, &alphas, &args.out, args.format));
     }
-    // About 5 attempts to bracket the radius, then the bisections, then the outer estimate.
+    // The Q search, about 5 attempts to bracket the radius, the bisections, the outer estimate.
     let progress = Progress::new(
         0.0,
-        6 + req.settings.bisection_steps as usize,
+        6 + super::analysis::Q_WEIGHTS.len() + req.settings.bisection_steps as usize,
         "impactcert puck",
     );
     let a = pool.install(|| analysis::analyse(req.task, &req.settings, &progress));
