@@ -3,9 +3,7 @@
 //! errors), extended reals as numbers or the strings "inf"/"-inf", and a size limit. Key order
 //! and whitespace carry no meaning.
 
-use serde::de::{self, Deserializer, Visitor};
 use serde::Deserialize;
-use std::fmt;
 use std::io::Read;
 use std::path::Path;
 
@@ -16,47 +14,38 @@ pub const FORMAT_VERSION: u64 = 1;
 pub const MAX_BYTES: u64 = 64 << 20;
 
 /// An extended real: a JSON number, "inf" or "-inf"; never NaN (null is refused).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(try_from = "Raw")]
 pub struct Ext(pub f64);
 
 /// An extended real or null (undefined), in violation records only.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(from = "Option<Ext>")]
 pub struct Nullable(pub Option<f64>);
 
-struct ExtVisitor;
+/// What an extended real is written as.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum Raw {
+    Number(f64),
+    Text(String),
+}
 
-impl Visitor<'_> for ExtVisitor {
-    type Value = Ext;
-    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        f.write_str("a number, \"inf\" or \"-inf\"")
-    }
-    fn visit_f64<E: de::Error>(self, x: f64) -> Result<Ext, E> {
-        Ok(Ext(x))
-    }
-    fn visit_i64<E: de::Error>(self, x: i64) -> Result<Ext, E> {
-        Ok(Ext(x as f64))
-    }
-    fn visit_u64<E: de::Error>(self, x: u64) -> Result<Ext, E> {
-        Ok(Ext(x as f64))
-    }
-    fn visit_str<E: de::Error>(self, s: &str) -> Result<Ext, E> {
-        match s {
-            "inf" => Ok(Ext(f64::INFINITY)),
-            "-inf" => Ok(Ext(f64::NEG_INFINITY)),
-            _ => Err(E::invalid_value(de::Unexpected::Str(s), &self)),
+impl TryFrom<Raw> for Ext {
+    type Error = String;
+    fn try_from(r: Raw) -> Result<Ext, String> {
+        match r {
+            Raw::Number(x) => Ok(Ext(x)),
+            Raw::Text(s) if s == "inf" => Ok(Ext(f64::INFINITY)),
+            Raw::Text(s) if s == "-inf" => Ok(Ext(f64::NEG_INFINITY)),
+            Raw::Text(s) => Err(format!("{s:?} is not a number, \"inf\" or \"-inf\"")),
         }
     }
 }
 
-impl<'de> Deserialize<'de> for Ext {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Ext, D::Error> {
-        d.deserialize_any(ExtVisitor)
-    }
-}
-
-impl<'de> Deserialize<'de> for Nullable {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Nullable, D::Error> {
-        Ok(Nullable(Option::<Ext>::deserialize(d)?.map(|e| e.0)))
+impl From<Option<Ext>> for Nullable {
+    fn from(e: Option<Ext>) -> Nullable {
+        Nullable(e.map(|e| e.0))
     }
 }
 
@@ -194,9 +183,7 @@ pub fn read_limited(path: &Path) -> Result<Vec<u8>, String> {
         return Err(too_big());
     }
     let mut bytes = Vec::new();
-    f.take(MAX_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| format!("cannot read: {e}"))?;
+    f.take(MAX_BYTES + 1).read_to_end(&mut bytes).map_err(|e| format!("cannot read: {e}"))?;
     if bytes.len() as u64 > MAX_BYTES {
         return Err(too_big());
     }
@@ -237,10 +224,7 @@ mod tests {
     #[test]
     fn extended_reals() {
         let v: Vec<Ext> = serde_json::from_str("[1, -2.5, \"inf\", \"-inf\", 1e-300]").unwrap();
-        assert_eq!(
-            v,
-            [1.0, -2.5, f64::INFINITY, f64::NEG_INFINITY, 1e-300].map(Ext)
-        );
+        assert_eq!(v, [1.0, -2.5, f64::INFINITY, f64::NEG_INFINITY, 1e-300].map(Ext));
         for bad in ["null", "\"nan\"", "\"Inf\"", "1e999", "[1]", "true"] {
             assert!(serde_json::from_str::<Ext>(bad).is_err(), "{bad}");
         }
@@ -255,12 +239,8 @@ mod tests {
     fn versions_and_garbage() {
         assert!(parse(b"").unwrap_err().contains("empty"));
         assert!(parse(b"  \n").unwrap_err().contains("empty"));
-        assert!(parse(b"{\"format_version\": 2, \"x\": 1}")
-            .unwrap_err()
-            .contains("not supported"));
-        assert!(parse(b"{\"format_version\": \"1\"}")
-            .unwrap_err()
-            .contains("not supported"));
+        assert!(parse(b"{\"format_version\": 2, \"x\": 1}").unwrap_err().contains("not supported"));
+        assert!(parse(b"{\"format_version\": \"1\"}").unwrap_err().contains("not supported"));
         assert!(parse(b"{}").unwrap_err().contains("no format_version"));
         assert!(parse(b"{\"format_version\": 1, \"claims\": [").is_err());
         assert!(parse(b"[1, 2]").is_err());

@@ -48,42 +48,24 @@ impl Identity for ModelIdentity {
         // Square-root parametrization: x0 = s, α = s²/2 − 1.
         let sa = || t().sqr() / n(2) - n(1);
         match self.0 {
-            0 => (
-                "gap(t) = β̄ + (v − 1)t",
-                f::gap(t(), v(), a()),
-                t() + (v() - n(1)) * a(),
-            ),
+            0 => ("gap(t) = β̄ + (v − 1)t", f::gap(t(), v(), a()), t() + (v() - n(1)) * a()),
             1 => ("ẏ − ρ̇ = v − 1", f::approach(t(), v(), a()), v() - n(1)),
             2 => (
                 "g(τ(1 − v), v) = (τ − 2)(1 − v)/2",
                 c::guard(h(), v()),
                 (t() - n(2)) * (n::<T>(1) - v()) / n(2),
             ),
-            3 => (
-                "f̄1 height = α(2(1 − v) − β̄)",
-                f1().0,
-                c::f1(h(), v(), a()).0,
-            ),
-            4 => (
-                "f̄1 velocity = −αv − (1 − α)",
-                f1().1,
-                c::f1(h(), v(), a()).1,
-            ),
-            5 => (
-                "impact chart β̄' = α(1 − v)(2 − τ)",
-                f1().0,
-                c::impact_image_height(t(), v(), a()),
-            ),
+            3 => ("f̄1 height = α(2(1 − v) − β̄)", f1().0, c::f1(h(), v(), a()).0),
+            4 => ("f̄1 velocity = −αv − (1 − α)", f1().1, c::f1(h(), v(), a()).1),
+            5 => {
+                ("impact chart β̄' = α(1 − v)(2 − τ)", f1().0, c::impact_image_height(t(), v(), a()))
+            }
             6 => (
                 "E∘f̄1 = ½(1 + α − αv)² − αβ̄",
                 c::energy(f1().0, f1().1),
                 c::post_energy(h(), v(), a()),
             ),
-            7 => (
-                "E∘f̄1 − E = ΔE",
-                de_model(h(), v(), t()),
-                c::delta_e(h(), v(), a()),
-            ),
+            7 => ("E∘f̄1 − E = ΔE", de_model(h(), v(), t()), c::delta_e(h(), v(), a())),
             8 => (
                 "ΔE + (1 + α)E = H(v)",
                 de_model(h(), v(), t()) + (n::<T>(1) + a()) * c::energy(h(), v()),
@@ -144,26 +126,16 @@ impl Identity for ModelIdentity {
                     ("f̄1(b̄) − e1 = −αA_T(b̄ − e1), velocity", f1().1 - e2, z2)
                 }
             }
-            20 => (
-                "f̄1 height = −2α g(b̄)",
-                f1().0,
-                c::image_height_from_guard(h(), v(), a()),
-            ),
-            21 => (
-                "g(σ + 2(1 − v), v) = σ/2",
-                c::guard(c::flight_height(t(), v()), v()),
-                t() / n(2),
-            ),
+            20 => ("f̄1 height = −2α g(b̄)", f1().0, c::image_height_from_guard(h(), v(), a())),
+            21 => {
+                ("g(σ + 2(1 − v), v) = σ/2", c::guard(c::flight_height(t(), v()), v()), t() / n(2))
+            }
             22 => (
                 "flight chart: E = σ + (v − 2)²/2",
                 c::energy(c::flight_height(t(), v()), v()),
                 c::flight_energy(t(), v()),
             ),
-            _ => (
-                "F^T velocity = v − 2",
-                f::flight_return(t(), v()).1,
-                c::flight_velocity(v()),
-            ),
+            _ => ("F^T velocity = v − 2", f::flight_return(t(), v()).1, c::flight_velocity(v())),
         }
     }
 }
@@ -209,45 +181,25 @@ pub fn establish<Id: Identity>(id: &Id) -> Result<usize, String> {
     let (name, l, r) = id.eval([Deg::var(0), Deg::var(1), Deg::var(2)]);
     let deg = (l - r).num;
     let sizes = deg.map(|d| d as usize + 1);
-    let points = sizes
-        .iter()
-        .try_fold(1usize, |p, &s| p.checked_mul(s))
-        .filter(|&p| p <= MAX_POINTS);
+    let points =
+        sizes.iter().try_fold(1usize, |p, &s| p.checked_mul(s)).filter(|&p| p <= MAX_POINTS);
     let points =
         points.ok_or_else(|| format!("identity {name}: degree bounds {deg:?} too large"))?;
     // S_i = {(j + 1)/(3(n_i + 2)) : j < n_i + 1} ⊂ (0, 1/3): away from the poles α = ±1 (and,
     // for s, from α(s) = ±1).
-    let node = |i: usize, j: usize| {
-        Q(Some(Rational::from((
-            j as i64 + 1,
-            3 * (deg[i] as i64 + 2),
-        ))))
-    };
+    let node =
+        |i: usize, j: usize| Q(Some(Rational::from((j as i64 + 1, 3 * (deg[i] as i64 + 2)))));
     for p in 0..points {
-        let j = [
-            p % sizes[0],
-            p / sizes[0] % sizes[1],
-            p / (sizes[0] * sizes[1]),
-        ];
+        let j = [p % sizes[0], p / sizes[0] % sizes[1], p / (sizes[0] * sizes[1])];
         let x = [node(0, j[0]), node(1, j[1]), node(2, j[2])];
         let (_, l, r) = id.eval(x.clone());
-        let show = || {
-            format!(
-                "{:?}",
-                x.map(|q| q.0.map(|r| r.to_string()).unwrap_or_default())
-            )
-        };
+        let show = || format!("{:?}", x.map(|q| q.0.map(|r| r.to_string()).unwrap_or_default()));
         match (l.0, r.0) {
             (Some(l), Some(r)) if l == r => {}
             (Some(l), Some(r)) => {
                 return Err(format!("identity {name} fails at {}: {l} ≠ {r}", show()))
             }
-            _ => {
-                return Err(format!(
-                    "identity {name} is undefined at grid point {}",
-                    show()
-                ))
-            }
+            _ => return Err(format!("identity {name} is undefined at grid point {}", show())),
         }
     }
     Ok(points)
@@ -256,8 +208,7 @@ pub fn establish<Id: Identity>(id: &Id) -> Result<usize, String> {
 /// Establishes every model identity once per process; the result is cached.
 pub fn established() -> Result<usize, String> {
     static DONE: OnceLock<Result<usize, String>> = OnceLock::new();
-    DONE.get_or_init(|| (0..COUNT).map(|k| establish(&ModelIdentity(k))).sum())
-        .clone()
+    DONE.get_or_init(|| (0..COUNT).map(|k| establish(&ModelIdentity(k))).sum()).clone()
 }
 
 #[cfg(test)]

@@ -258,16 +258,8 @@ impl Div for I {
                 Float::with_val(PREC, f64::INFINITY),
             );
         }
-        let lo = if *a >= 0 {
-            rnd(a / d, Round::Down)
-        } else {
-            rnd(a / c, Round::Down)
-        };
-        let hi = if *b >= 0 {
-            rnd(b / c, Round::Up)
-        } else {
-            rnd(b / d, Round::Up)
-        };
+        let lo = if *a >= 0 { rnd(a / d, Round::Down) } else { rnd(a / c, Round::Down) };
+        let hi = if *b >= 0 { rnd(b / c, Round::Up) } else { rnd(b / d, Round::Up) };
         I::mk(lo, hi)
     }
 }
@@ -281,14 +273,12 @@ impl Num for I {
     /// on each half-line, so the smaller square is rounded down and the larger up.
     fn sqr(self) -> I {
         match self.0 {
-            Some((a, b)) if a >= 0 => I::mk(
-                rnd(a.square_ref(), Round::Down),
-                rnd(b.square_ref(), Round::Up),
-            ),
-            Some((a, b)) if b <= 0 => I::mk(
-                rnd(b.square_ref(), Round::Down),
-                rnd(a.square_ref(), Round::Up),
-            ),
+            Some((a, b)) if a >= 0 => {
+                I::mk(rnd(a.square_ref(), Round::Down), rnd(b.square_ref(), Round::Up))
+            }
+            Some((a, b)) if b <= 0 => {
+                I::mk(rnd(b.square_ref(), Round::Down), rnd(a.square_ref(), Round::Up))
+            }
             Some((a, b)) => {
                 let m = rnd(a.square_ref(), Round::Up).max(&rnd(b.square_ref(), Round::Up));
                 I::mk(Float::new(PREC), m)
@@ -302,11 +292,9 @@ impl Num for I {
 /// outward, or "∅").
 pub fn show(x: &I) -> String {
     match &x.0 {
-        Some((a, b)) => format!(
-            "[{:.10e}, {:.10e}]",
-            a.to_f64_round(Round::Down),
-            b.to_f64_round(Round::Up)
-        ),
+        Some((a, b)) => {
+            format!("[{:.10e}, {:.10e}]", a.to_f64_round(Round::Down), b.to_f64_round(Round::Up))
+        }
         None => "∅".into(),
     }
 }
@@ -363,10 +351,7 @@ mod tests {
         assert_eq!(I::new(1.0, inf) / I::new(2.0, inf), I::new(0.0, inf));
         assert_eq!(I::new(-inf, -1.0).sqr(), I::new(1.0, inf));
         assert_eq!(I::new(-inf, 1.0) + I::new(-inf, inf), I::new(-inf, inf));
-        assert!((I::new(1.0, 2.0) / I::new(-1.0, 1.0))
-            .inf()
-            .unwrap()
-            .is_infinite());
+        assert!((I::new(1.0, 2.0) / I::new(-1.0, 1.0)).inf().unwrap().is_infinite());
     }
 
     #[test]

@@ -78,17 +78,11 @@ impl fmt::Display for Error {
 }
 
 fn rejected(message: String) -> Error {
-    Error {
-        kind: ErrorKind::Rejected,
-        message,
-    }
+    Error { kind: ErrorKind::Rejected, message }
 }
 
 fn malformed(message: String) -> Error {
-    Error {
-        kind: ErrorKind::Malformed,
-        message,
-    }
+    Error { kind: ErrorKind::Malformed, message }
 }
 
 /// Counts of what was checked.
@@ -136,18 +130,11 @@ impl ClaimSummary {
                 r.join(" ∪ ")
             }
         };
-        let mut s = format!(
-            "{} failed (certified on {}",
-            self.name,
-            on(&self.alpha_certified)
-        );
+        let mut s = format!("{} failed (certified on {}", self.name, on(&self.alpha_certified));
         if !self.refuted.is_empty() {
             let k: Vec<String> = self.periods.iter().map(u32::to_string).collect();
             let refuted = on(&self.refuted);
-            s += &format!(
-                "; refuted on {refuted} by certified period-{} orbits",
-                k.join(", ")
-            );
+            s += &format!("; refuted on {refuted} by certified period-{} orbits", k.join(", "));
         }
         s + ")"
     }
@@ -219,21 +206,12 @@ fn check_certificate(
     stats: &mut Stats,
 ) -> Result<Vec<ClaimSummary>, String> {
     let m = &c.model;
-    let known = (
-        m.name.as_str(),
-        m.units.as_str(),
-        m.gravity,
-        m.table_speed,
-        m.period,
-    );
+    let known = (m.name.as_str(), m.units.as_str(), m.gravity, m.table_speed, m.period);
     let model = ("relaxation-oscillator", "normalized", 1.0, 1.0, 2.0);
     ensure!(known == model, "model {m:?}: this checker knows {model:?}");
     let d = &c.display_units;
     let positive = |x: f64| x.is_finite() && x > 0.0;
-    ensure!(
-        positive(d.gravity) && positive(d.table_speed),
-        "display_units {d:?} are not positive"
-    );
+    ensure!(positive(d.gravity) && positive(d.table_speed), "display_units {d:?} are not positive");
     let [lo, hi] = c.alpha_range;
     ensure!(
         0.0 <= lo && lo <= hi && hi < 1.0,

@@ -184,10 +184,7 @@ pub mod closed {
     /// e1(α) = (4α/(1 + α)², −(1 − α)/(1 + α)).
     pub fn fixed_point<T: Num>(a: T) -> (T, T) {
         let one_a = n::<T>(1) + a.clone();
-        (
-            n::<T>(4) * a.clone() / one_a.clone().sqr(),
-            -((n::<T>(1) - a) / one_a),
-        )
+        (n::<T>(4) * a.clone() / one_a.clone().sqr(), -((n::<T>(1) - a) / one_a))
     }
 
     /// z' = −α A_T z = −α(z₁ + 2z₂, z₂): the image offset from e1 of a point at offset z.

@@ -92,17 +92,11 @@ impl Deg {
     pub fn var(i: usize) -> Deg {
         let mut num = [0; VARS];
         num[i % VARS] = 1;
-        Deg {
-            num,
-            den: [0; VARS],
-        }
+        Deg { num, den: [0; VARS] }
     }
 
     fn map(f: impl Fn(usize) -> (u32, u32)) -> Deg {
-        let mut d = Deg {
-            num: [0; VARS],
-            den: [0; VARS],
-        };
+        let mut d = Deg { num: [0; VARS], den: [0; VARS] };
         for i in 0..VARS {
             (d.num[i], d.den[i]) = f(i);
         }
@@ -133,24 +127,14 @@ impl Sub for Deg {
 impl Mul for Deg {
     type Output = Deg;
     fn mul(self, b: Deg) -> Deg {
-        Deg::map(|i| {
-            (
-                self.num[i].saturating_add(b.num[i]),
-                self.den[i].saturating_add(b.den[i]),
-            )
-        })
+        Deg::map(|i| (self.num[i].saturating_add(b.num[i]), self.den[i].saturating_add(b.den[i])))
     }
 }
 
 impl Div for Deg {
     type Output = Deg;
     fn div(self, b: Deg) -> Deg {
-        Deg::map(|i| {
-            (
-                self.num[i].saturating_add(b.den[i]),
-                self.den[i].saturating_add(b.num[i]),
-            )
-        })
+        Deg::map(|i| (self.num[i].saturating_add(b.den[i]), self.den[i].saturating_add(b.num[i])))
     }
 }
 
@@ -163,10 +147,7 @@ impl Neg for Deg {
 
 impl Num for Deg {
     fn int(_: i64) -> Deg {
-        Deg {
-            num: [0; VARS],
-            den: [0; VARS],
-        }
+        Deg { num: [0; VARS], den: [0; VARS] }
     }
 }
 
@@ -194,20 +175,14 @@ impl<T: Num> Dual<T> {
 impl<T: Num> Add for Dual<T> {
     type Output = Self;
     fn add(self, y: Self) -> Self {
-        Dual {
-            v: self.v + y.v,
-            d: self.d + y.d,
-        }
+        Dual { v: self.v + y.v, d: self.d + y.d }
     }
 }
 
 impl<T: Num> Sub for Dual<T> {
     type Output = Self;
     fn sub(self, y: Self) -> Self {
-        Dual {
-            v: self.v - y.v,
-            d: self.d - y.d,
-        }
+        Dual { v: self.v - y.v, d: self.d - y.d }
     }
 }
 
@@ -215,10 +190,7 @@ impl<T: Num> Mul for Dual<T> {
     type Output = Self;
     /// (uv)' = u'v + uv'.
     fn mul(self, y: Self) -> Self {
-        Dual {
-            d: self.d * y.v.clone() + self.v.clone() * y.d,
-            v: self.v * y.v,
-        }
+        Dual { d: self.d * y.v.clone() + self.v.clone() * y.d, v: self.v * y.v }
     }
 }
 
@@ -234,10 +206,7 @@ impl<T: Num> Div for Dual<T> {
 impl<T: Num> Neg for Dual<T> {
     type Output = Self;
     fn neg(self) -> Self {
-        Dual {
-            v: -self.v,
-            d: -self.d,
-        }
+        Dual { v: -self.v, d: -self.d }
     }
 }
 

@@ -16,12 +16,14 @@ pub struct Bx {
 }
 
 impl Bx {
+    /// The box side0 × side1, each side [lo, hi].
+    pub fn new(side0: [f64; 2], side1: [f64; 2]) -> Bx {
+        Bx { lo: [side0[0], side1[0]], hi: [side0[1], side1[1]] }
+    }
+
     /// The box of a `[[lo0, hi0], [lo1, hi1]]` record.
     pub fn from_record(r: [[f64; 2]; 2]) -> Bx {
-        Bx {
-            lo: [r[0][0], r[1][0]],
-            hi: [r[0][1], r[1][1]],
-        }
+        Bx::new(r[0], r[1])
     }
 
     /// Whether each side is an interval of extended reals: no NaN, lo ≤ hi, lo ≠ +∞, hi ≠ −∞.
@@ -47,10 +49,7 @@ impl Bx {
 
     /// "[lo0, hi0] × [lo1, hi1]" with every endpoint in round-trip form.
     pub fn show(&self) -> String {
-        format!(
-            "[{:?}, {:?}] × [{:?}, {:?}]",
-            self.lo[0], self.hi[0], self.lo[1], self.hi[1]
-        )
+        format!("[{:?}, {:?}] × [{:?}, {:?}]", self.lo[0], self.hi[0], self.lo[1], self.hi[1])
     }
 }
 
@@ -118,10 +117,7 @@ pub fn decode(
     mut visit: impl FnMut(&Node) -> Result<(), String>,
 ) -> Result<Shape, String> {
     let bytes = code.as_bytes();
-    let mut shape = Shape {
-        leaves: 0,
-        max_depth: 0,
-    };
+    let mut shape = Shape { leaves: 0, max_depth: 0 };
     // Pending subtrees (box, depth, last path letter); `path` is the path of the node being read.
     let mut stack: Vec<(Bx, u32, u8)> = vec![(root, 0, b'L')];
     let mut path: Vec<u8> = Vec::new();
@@ -193,12 +189,7 @@ pub struct Tree(Vec<Kept>);
 impl Tree {
     /// Appends the next node in pre-order.
     pub fn push(&mut self, bx: Bx, c: u8, rank: u8) {
-        self.0.push(Kept {
-            bx,
-            c,
-            rank,
-            end: 0,
-        });
+        self.0.push(Kept { bx, c, rank, end: 0 });
     }
 
     /// Its number of nodes.
@@ -216,11 +207,7 @@ impl Tree {
     pub fn link(&mut self) {
         for i in (0..self.0.len()).rev() {
             let end = |j: usize| self.0.get(j).map_or(j, |n| n.end);
-            self.0[i].end = if self.0[i].c.is_ascii_lowercase() {
-                i + 1
-            } else {
-                end(end(i + 1))
-            };
+            self.0[i].end = if self.0[i].c.is_ascii_lowercase() { i + 1 } else { end(end(i + 1)) };
         }
     }
 
@@ -235,10 +222,8 @@ impl Tree {
         let mut stack = vec![0usize];
         while let Some(i) = stack.pop() {
             let Some(n) = self.0.get(i) else { continue };
-            let left = budget
-                .get()
-                .checked_sub(1)
-                .ok_or("the overlap search exceeds its budget")?;
+            let left =
+                budget.get().checked_sub(1).ok_or("the overlap search exceeds its budget")?;
             budget.set(left);
             if !(0..2).all(|d| n.bx.lo[d] <= q.hi[d] && q.lo[d] <= n.bx.hi[d]) {
                 continue;
@@ -260,10 +245,7 @@ mod tests {
     const INF: f64 = f64::INFINITY;
 
     fn unit() -> Bx {
-        Bx {
-            lo: [0.0, 0.0],
-            hi: [1.0, 1.0],
-        }
+        Bx { lo: [0.0, 0.0], hi: [1.0, 1.0] }
     }
 
     fn leaves(code: &str) -> Result<Vec<(Bx, u8, String)>, String> {
@@ -289,11 +271,7 @@ mod tests {
         assert_eq!(split_point(1.0, 1.0), None);
         assert_eq!(split_point(1.0, f64::from_bits(1.0f64.to_bits() + 1)), None);
         assert_eq!(split_point(-INF, -f64::MAX), None);
-        assert_eq!(
-            split_point(f64::MAX / 1.5, f64::MAX),
-            None,
-            "(a + b)/2 overflows"
-        );
+        assert_eq!(split_point(f64::MAX / 1.5, f64::MAX), None, "(a + b)/2 overflows");
         assert_eq!(split_point(INF, INF), None);
         assert_eq!(split_point(f64::NAN, 1.0), None);
     }
@@ -302,34 +280,13 @@ mod tests {
     fn decoding_derives_boxes_and_paths() {
         let l = leaves("0b1ox").unwrap();
         assert_eq!(l.len(), 3);
-        assert_eq!(
-            l[0].0,
-            Bx {
-                lo: [0.0, 0.0],
-                hi: [0.5, 1.0]
-            }
-        );
-        assert_eq!(
-            (l[1].0.lo, l[1].0.hi, l[1].1),
-            ([0.5, 0.0], [1.0, 0.5], b'o')
-        );
+        assert_eq!(l[0].0, Bx { lo: [0.0, 0.0], hi: [0.5, 1.0] });
+        assert_eq!((l[1].0.lo, l[1].0.hi, l[1].1), ([0.5, 0.0], [1.0, 0.5], b'o'));
         assert_eq!((l[2].2.as_str(), l[2].1), ("UU", b'x'));
         assert_eq!(l[0].2, "L");
         let s = decode(unit(), "0b1ox", |_| Ok(())).unwrap();
-        assert_eq!(
-            s,
-            Shape {
-                leaves: 3,
-                max_depth: 2
-            }
-        );
-        assert_eq!(
-            decode(unit(), "b", |_| Ok(())).unwrap(),
-            Shape {
-                leaves: 1,
-                max_depth: 0
-            }
-        );
+        assert_eq!(s, Shape { leaves: 3, max_depth: 2 });
+        assert_eq!(decode(unit(), "b", |_| Ok(())).unwrap(), Shape { leaves: 1, max_depth: 0 });
     }
 
     #[test]
@@ -340,10 +297,7 @@ mod tests {
         // A chain of splits towards a point runs out of doubles, whatever its length.
         let deep = "0".repeat(2000) + &"b".repeat(2001);
         assert!(leaves(&deep).unwrap_err().contains("no split point"));
-        let r = Bx {
-            lo: [-INF, 0.0],
-            hi: [INF, 1.0],
-        };
+        let r = Bx { lo: [-INF, 0.0], hi: [INF, 1.0] };
         let unbounded = "0".repeat(5000);
         assert!(decode(r, &unbounded, |_| Ok(())).is_err());
     }
@@ -367,17 +321,10 @@ mod tests {
             .unwrap();
             out
         };
-        let q = |a: f64, b: f64, c: f64, d: f64| Bx {
-            lo: [a, c],
-            hi: [b, d],
-        };
+        let q = |a: f64, b: f64, c: f64, d: f64| Bx { lo: [a, c], hi: [b, d] };
         assert_eq!(hits(q(0.75, 0.8, 0.1, 0.2)), b"o");
         assert_eq!(hits(q(0.6, 0.7, 0.6, 0.7)), b"x");
-        assert_eq!(
-            hits(q(0.5, 0.5, 0.5, 0.5)),
-            b"box",
-            "closed boxes meet at a corner"
-        );
+        assert_eq!(hits(q(0.5, 0.5, 0.5, 0.5)), b"box", "closed boxes meet at a corner");
         assert_eq!(hits(q(0.0, 1.0, 0.0, 1.0)), b"box");
         assert!(hits(q(2.0, 3.0, 0.0, 1.0)).is_empty());
         let budget = std::cell::Cell::new(3);
@@ -387,43 +334,17 @@ mod tests {
 
     #[test]
     fn visitor_errors_stop_decoding() {
-        let e = decode(unit(), "0bo", |l| {
-            if l.c == b'o' {
-                Err("no".into())
-            } else {
-                Ok(())
-            }
-        });
+        let e = decode(unit(), "0bo", |l| if l.c == b'o' { Err("no".into()) } else { Ok(()) });
         assert_eq!(e, Err("no".into()));
     }
 
     #[test]
     fn validity_of_boxes() {
         assert!(unit().is_valid());
-        assert!(Bx {
-            lo: [-INF, 0.0],
-            hi: [INF, 0.0]
-        }
-        .is_valid());
-        assert!(!Bx {
-            lo: [INF, 0.0],
-            hi: [INF, 1.0]
-        }
-        .is_valid());
-        assert!(!Bx {
-            lo: [0.0, 0.0],
-            hi: [-INF, 1.0]
-        }
-        .is_valid());
-        assert!(!Bx {
-            lo: [1.0, 0.0],
-            hi: [0.0, 1.0]
-        }
-        .is_valid());
-        assert!(!Bx {
-            lo: [f64::NAN, 0.0],
-            hi: [1.0, 1.0]
-        }
-        .is_valid());
+        assert!(Bx { lo: [-INF, 0.0], hi: [INF, 0.0] }.is_valid());
+        assert!(!Bx { lo: [INF, 0.0], hi: [INF, 1.0] }.is_valid());
+        assert!(!Bx { lo: [0.0, 0.0], hi: [-INF, 1.0] }.is_valid());
+        assert!(!Bx { lo: [1.0, 0.0], hi: [0.0, 1.0] }.is_valid());
+        assert!(!Bx { lo: [f64::NAN, 0.0], hi: [1.0, 1.0] }.is_valid());
     }
 }

@@ -19,19 +19,10 @@ fn section(toml: &str, name: &str) -> Option<Vec<String>> {
 fn only_rug_serde_and_serde_json() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
     let toml = std::fs::read_to_string(dir.join("Cargo.toml")).unwrap();
-    assert_eq!(
-        section(&toml, "dependencies").unwrap(),
-        ["rug", "serde", "serde_json"]
-    );
-    assert_eq!(
-        section(&toml, "dev-dependencies").unwrap_or_default(),
-        ["proptest"]
-    );
-    let headers: Vec<&str> = toml
-        .lines()
-        .filter(|l| l.trim_start().starts_with('['))
-        .map(str::trim)
-        .collect();
+    assert_eq!(section(&toml, "dependencies").unwrap(), ["rug", "serde", "serde_json"]);
+    assert_eq!(section(&toml, "dev-dependencies").unwrap_or_default(), ["proptest"]);
+    let headers: Vec<&str> =
+        toml.lines().filter(|l| l.trim_start().starts_with('[')).map(str::trim).collect();
     assert_eq!(
         headers,
         ["[package]", "[dependencies]", "[dev-dependencies]"],
@@ -58,11 +49,7 @@ fn no_source_names_the_prover() {
                 stack.push(p);
             } else if p.extension().is_some_and(|e| e == "rs") {
                 let text = std::fs::read_to_string(&p).unwrap();
-                assert!(
-                    !text.contains(prover),
-                    "{} mentions the prover crate",
-                    p.display()
-                );
+                assert!(!text.contains(prover), "{} mentions the prover crate", p.display());
                 files += 1;
             }
         }

@@ -22,7 +22,7 @@
 use super::contraction::{self, Rules as KRules};
 use super::invariance::image_in_r;
 use super::periodic_orbit::{self, Orbit};
-use super::{need, pt, strict, Chart, ClaimKind, Consts, CoverSpec, TileRules};
+use super::{need, nonneg, strict, Chart, ClaimKind, Consts, CoverSpec, TileRules};
 use crate::interval::I;
 use crate::model::closed as c;
 use crate::num::Num;
@@ -105,10 +105,7 @@ impl ClaimKind for Attraction {
         let kset = (p.weight, p.radius, p.lambda);
         if let Some(o) = &p.periodic_orbit {
             let alone = !certified && kset == (None, None, None) && p.returns.is_none();
-            ensure!(
-                alone,
-                "a periodic_orbit is the only parameter of a failed tile"
-            );
+            ensure!(alone, "a periodic_orbit is the only parameter of a failed tile");
             let period = periodic_orbit::check(o, &Consts::new(alpha))
                 .map_err(|e| format!("periodic orbit: {e}"))?;
             return Ok(Box::new(Refuted(period)));
@@ -169,11 +166,7 @@ fn in_chart(chart: Chart, h: &I, v: &I) -> Option<Bx> {
         Chart::Flight => h - I::int(2) * (I::int(1) - v.clone()),
         _ => h,
     };
-    let ([a, b], [c, d]) = (x.meet(&full.side(0)).outer()?, v.outer()?);
-    Some(Bx {
-        lo: [a, c],
-        hi: [b, d],
-    })
+    Some(Bx::new(x.meet(&full.side(0)).outer()?, v.outer()?))
 }
 
 impl Rules {
@@ -190,7 +183,7 @@ impl Rules {
             Chart::Flight => (x, c::flight_velocity(v)),
             _ => (c::rising_image_height(x, v.clone()), c::flight_velocity(v)),
         };
-        need(h1.ge_f(0.0), "(i) image height ≥ 0", &h1, &pt(0.0))?;
+        nonneg(&h1, "(i) image height")?;
         for (tree, chart) in self.trees.iter().zip(CHARTS) {
             let Some(q) = in_chart(chart, &h1, &v1) else {
                 continue;
@@ -241,12 +234,7 @@ impl TileRules for Rules {
                 let (e1, ball) = (&self.kset.e1, &self.inner);
                 let (z1, z2) = (h - e1.0.clone(), v - e1.1.clone());
                 let inside = z1.within(&ball.0) && z2.within(&ball.1);
-                need(
-                    inside,
-                    "b̄ − e1(α) ∈ [−ρ, ρ] × [−ρ/c, ρ/c] (b̄ ∈ 𝒦(α))",
-                    &z1,
-                    &z2,
-                )
+                need(inside, "b̄ − e1(α) ∈ [−ρ, ρ] × [−ρ/c, ρ/c] (b̄ ∈ 𝒦(α))", &z1, &z2)
             }
             b'a' => self.attracted(chart, rank, x, v),
             _ => Err("no such rule".into()),
@@ -267,37 +255,18 @@ mod tests {
     #[test]
     fn sampled_boxes_in_chart_coordinates() {
         let (h, v) = (I::new(1.0, 2.0), I::new(-1.0, 0.0));
-        assert_eq!(
-            bx(in_chart(Chart::Impact, &h, &v)),
-            Some([0.5, 2.0, -1.0, 0.0])
-        );
-        assert_eq!(
-            bx(in_chart(Chart::Flight, &h, &v)),
-            Some([0.0, 0.0, -1.0, 0.0])
-        );
+        assert_eq!(bx(in_chart(Chart::Impact, &h, &v)), Some([0.5, 2.0, -1.0, 0.0]));
+        assert_eq!(bx(in_chart(Chart::Flight, &h, &v)), Some([0.0, 0.0, -1.0, 0.0]));
         assert_eq!(bx(in_chart(Chart::Rising, &h, &v)), None);
         // v reaches 1: τ ≥ inf β̄/sup(1 − v), unless β̄ may be 0 (then any τ).
         let v = I::new(0.5, 3.0);
-        assert_eq!(
-            bx(in_chart(Chart::Impact, &h, &v)),
-            Some([2.0, 2.0, 0.5, 1.0])
-        );
+        assert_eq!(bx(in_chart(Chart::Impact, &h, &v)), Some([2.0, 2.0, 0.5, 1.0]));
         let h0 = I::new(0.0, 2.0);
-        assert_eq!(
-            bx(in_chart(Chart::Impact, &h0, &v)),
-            Some([0.0, 2.0, 0.5, 1.0])
-        );
+        assert_eq!(bx(in_chart(Chart::Impact, &h0, &v)), Some([0.0, 2.0, 0.5, 1.0]));
         assert_eq!(bx(in_chart(Chart::Impact, &h, &I::new(1.0, 3.0))), None);
+        assert_eq!(bx(in_chart(Chart::Rising, &h, &v)), Some([1.0, 2.0, 1.0, 3.0]));
         assert_eq!(
-            bx(in_chart(Chart::Rising, &h, &v)),
-            Some([1.0, 2.0, 1.0, 3.0])
-        );
-        assert_eq!(
-            bx(in_chart(
-                Chart::Flight,
-                &I::new(5.0, INF),
-                &I::new(-INF, 1.0)
-            )),
+            bx(in_chart(Chart::Flight, &I::new(5.0, INF), &I::new(-INF, 1.0))),
             Some([0.0, INF, -INF, 1.0])
         );
         assert_eq!(bx(in_chart(Chart::Impact, &I::new(-2.0, -1.0), &v)), None);

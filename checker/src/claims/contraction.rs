@@ -11,7 +11,7 @@
 //! - `c`: sup g(box) < 0 (β1, with β̄ ≥ 0 on 𝒦), sup E(box) ≤ inf E_c(A) (R), z' = −α(z₁ + 2z₂, z₂)
 //!   has sup|z'₁| ≤ ρ and sup c|z'₂| ≤ ρ, and the image height −2αg(box) ≥ 0 (identity 20).
 
-use super::{need, pt, strict, Chart, ClaimKind, Consts, CoverSpec, TileRules};
+use super::{need, nonneg, pt, strict, Chart, ClaimKind, Consts, CoverSpec, TileRules};
 use crate::interval::I;
 use crate::model::closed as cl;
 use crate::num::Num;
@@ -82,13 +82,7 @@ impl Rules {
         let rv = (pt(rho) / pt(c)).end(true);
         let ball = (I::new(-rho, rho), (-rv.clone()).hull(&rv));
         let e1 = cl::fixed_point(k.a.clone());
-        Ok(Rules {
-            k,
-            c: pt(c),
-            rho,
-            e1,
-            ball,
-        })
+        Ok(Rules { k, c: pt(c), rho, e1, ball })
     }
 
     /// [−ρ, ρ] and [−ρ/c, ρ/c] rounded inward: a box whose offsets from e1(A) lie in them lies
@@ -146,12 +140,7 @@ impl TileRules for Rules {
                 need(y1.le_f(self.rho), "|z'₁| ≤ ρ (f̄(𝒦) ⊆ 𝒦)", &y1, &rho)?;
                 need(y2.le_f(self.rho), "c|z'₂| ≤ ρ (f̄(𝒦) ⊆ 𝒦)", &y2, &rho)?;
                 let height = cl::image_height_from_guard(h, v, a);
-                need(
-                    height.ge_f(0.0),
-                    "image height −2αg(b̄) ≥ 0",
-                    &height,
-                    &pt(0.0),
-                )
+                nonneg(&height, "image height −2αg(b̄)")
             }
             _ => Err("no such rule".into()),
         }

@@ -13,7 +13,9 @@
 //!   v ≥ v1(α) has ΔE = H(v) − (1 + α)E < H(v) − (1 + α)E_c ≤ H(v1) − (1 + α)E_c (identity 12);
 //!   both ends are ΔE(0, v1) = ΔE_sup(α) since E(0, v1) = E_c (identities 13, 14).
 
-use super::{min_upper, need, pt, strict, Chart, ClaimKind, Consts, CoverSpec, TileRules};
+use super::{
+    beta1_point, min_upper, need, pt, strict, Chart, ClaimKind, Consts, CoverSpec, TileRules,
+};
 use crate::format::Witness;
 use crate::interval::I;
 use crate::model::closed as c;
@@ -93,17 +95,8 @@ impl ClaimKind for EnergyLoss {
         let k = Consts::new(alpha);
         let corner = -(I::int(2) * k.ec.clone()).sqrt();
         let corner = corner.meet(&c::corner_velocity(k.a.clone(), k.s.clone()));
-        let (b, sup) = (
-            bound_over(self.0, &k),
-            c::delta_e_sup(k.a.clone(), k.s.clone()),
-        );
-        Ok(Box::new(Rules {
-            k,
-            bound: self.0,
-            b,
-            sup,
-            corner,
-        }))
+        let (b, sup) = (bound_over(self.0, &k), c::delta_e_sup(k.a.clone(), k.s.clone()));
+        Ok(Box::new(Rules { k, bound: self.0, b, sup, corner }))
     }
 }
 
@@ -117,29 +110,14 @@ impl Rules {
         };
         if vlo <= chi {
             let slope = c::edge_slope(I::span(vlo.clone(), chi.clone()), a.clone());
-            need(
-                slope.ge_f(0.0),
-                "(i) k'(v) ≥ 0 on [inf V, sup v1(A)]",
-                &slope,
-                &pt(0.0),
-            )?;
+            need(slope.ge_f(0.0), "(i) k'(v) ≥ 0 on [inf V, sup v1(A)]", &slope, &pt(0.0))?;
         }
         if vhi >= clo {
             let slope = c::potential_slope(I::span(clo.clone(), vhi.clone()), a.clone());
-            need(
-                slope.le_f(0.0),
-                "(ii) H'(v) ≤ 0 on [inf v1(A), sup V]",
-                &slope,
-                &pt(0.0),
-            )?;
+            need(slope.le_f(0.0), "(ii) H'(v) ≤ 0 on [inf v1(A), sup V]", &slope, &pt(0.0))?;
         }
         if self.bound != Bound::Supremum {
-            need(
-                self.sup.le(&self.b),
-                "(iii) ΔE_sup(α) ≤ B(α)",
-                &self.sup,
-                &self.b,
-            )?;
+            need(self.sup.le(&self.b), "(iii) ΔE_sup(α) ≤ B(α)", &self.sup, &self.b)?;
         }
         Ok(())
     }
@@ -166,18 +144,10 @@ impl TileRules for Rules {
 
     /// A witness: a point of the chart's β1 part with E > E_c(α) and ΔE > B(α) for certain.
     fn witness(&self, chart: Chart, w: &Witness) -> Result<(), String> {
-        let [tau, v] = w.point;
-        if !(chart == Chart::Impact && (0.0..2.0).contains(&tau) && v < 1.0) {
-            return Err("not a point of β1 in the impact chart".into());
-        }
-        let k = Consts::new(&pt(w.alpha));
-        let h = c::impact_height(pt(tau), pt(v));
-        let e = c::energy(h.clone(), pt(v));
+        let (k, h, v) = beta1_point(chart, w)?;
+        let e = c::energy(h.clone(), v.clone());
         need(k.ec.lt(&e), "E(b̄) > E_c(α)", &k.ec, &e)?;
-        let (de, b) = (
-            c::delta_e(h, pt(v), k.a.clone()),
-            bound_over(self.bound, &k),
-        );
+        let (de, b) = (c::delta_e(h, v, k.a.clone()), bound_over(self.bound, &k));
         need(b.lt(&de), "ΔE(b̄) > B(α)", &b, &de)
     }
 }

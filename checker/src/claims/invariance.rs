@@ -8,7 +8,10 @@
 //! - flight and rising `f`: E∘F^T = E (identity 15) and the image height σ (identity 16),
 //!   resp. β̄ + 2(v − 1) (identity 17), is ≥ 0 on the box.
 
-use super::{min_upper, need, pt, strict, Chart, ClaimKind, Consts, CoverSpec, TileRules};
+use super::{
+    beta1_point, min_upper, need, nonneg, pt, strict, Chart, ClaimKind, Consts, CoverSpec,
+    TileRules,
+};
 use crate::format::Witness;
 use crate::interval::I;
 use crate::model::closed as c;
@@ -31,11 +34,7 @@ struct Rules(Consts);
 
 impl ClaimKind for Invariance {
     fn covers(&self) -> &'static [CoverSpec] {
-        &[
-            (Chart::Impact, b"ob", false),
-            (Chart::Flight, b"f", false),
-            (Chart::Rising, b"f", false),
-        ]
+        &[(Chart::Impact, b"ob", false), (Chart::Flight, b"f", false), (Chart::Rising, b"f", false)]
     }
 
     fn tile(
@@ -70,10 +69,7 @@ pub fn image_in_r(h: I, v: I, k: &Consts) -> Result<(), String> {
         return Ok(());
     }
     need(false, "E(f̄(b̄)) ≤ E_c(α)", &u, ec).map_err(|e| {
-        format!(
-            "{e}; ΔE + min(0, E − E_c) ≤ 0 fails: lhs ∈ {}",
-            crate::interval::show(&gain)
-        )
+        format!("{e}; ΔE + min(0, E − E_c) ≤ 0 fails: lhs ∈ {}", crate::interval::show(&gain))
     })
 }
 
@@ -87,23 +83,13 @@ impl TileRules for Rules {
             }
             (0, b'b') => {
                 let height = c::impact_image_height(x.clone(), v.clone(), a);
-                need(
-                    height.ge_f(0.0),
-                    "β̄' = α(1 − v)(2 − τ) ≥ 0",
-                    &height,
-                    &pt(0.0),
-                )?;
+                nonneg(&height, "β̄' = α(1 − v)(2 − τ)")?;
                 image_in_r(c::impact_height(x, v.clone()), v, &self.0)
             }
-            (1, b'f') => need(x.ge_f(0.0), "image height σ ≥ 0", &x, &pt(0.0)),
+            (1, b'f') => nonneg(&x, "image height σ"),
             (2, b'f') => {
                 let height = c::rising_image_height(x, v);
-                need(
-                    height.ge_f(0.0),
-                    "image height β̄ + 2(v − 1) ≥ 0",
-                    &height,
-                    &pt(0.0),
-                )
+                nonneg(&height, "image height β̄ + 2(v − 1)")
             }
             _ => Err("no such rule".into()),
         }
@@ -111,15 +97,10 @@ impl TileRules for Rules {
 
     /// A witness: a point of β1 in R(α) whose image has E > E_c(α), for certain.
     fn witness(&self, chart: Chart, w: &Witness) -> Result<(), String> {
-        let [tau, v] = w.point;
-        if !(chart == Chart::Impact && (0.0..2.0).contains(&tau) && v < 1.0) {
-            return Err("not a point of β1 in the impact chart".into());
-        }
-        let k = Consts::new(&pt(w.alpha));
-        let h = c::impact_height(pt(tau), pt(v));
-        let e = c::energy(h.clone(), pt(v));
+        let (k, h, v) = beta1_point(chart, w)?;
+        let e = c::energy(h.clone(), v.clone());
         need(e.le(&k.ec), "E(b̄) ≤ E_c(α)", &e, &k.ec)?;
-        let e1 = c::post_energy(h, pt(v), k.a.clone());
+        let e1 = c::post_energy(h, v, k.a.clone());
         need(k.ec.lt(&e1), "E(f̄(b̄)) > E_c(α)", &k.ec, &e1)
     }
 }

@@ -55,16 +55,10 @@ impl Chart {
     /// The full box of the chart (none for `sampled`).
     pub fn full_box(self) -> Option<Bx> {
         let inf = f64::INFINITY;
-        let b = |lo0, hi0, lo1, hi1| {
-            Some(Bx {
-                lo: [lo0, lo1],
-                hi: [hi0, hi1],
-            })
-        };
         match self {
-            Chart::Impact => b(0.0, 2.0, -inf, 1.0),
-            Chart::Flight => b(0.0, inf, -inf, 1.0),
-            Chart::Rising => b(0.0, inf, 1.0, inf),
+            Chart::Impact => Some(Bx::new([0.0, 2.0], [-inf, 1.0])),
+            Chart::Flight => Some(Bx::new([0.0, inf], [-inf, 1.0])),
+            Chart::Rising => Some(Bx::new([0.0, inf], [1.0, inf])),
             Chart::Sampled => None,
         }
     }
@@ -146,11 +140,7 @@ impl Consts {
     /// The constants of α ∈ `a`.
     pub fn new(a: &I) -> Consts {
         let s = (I::int(2) * (I::int(1) + a.clone())).sqrt();
-        Consts {
-            a: a.clone(),
-            ec: closed::energy_cap(a.clone()),
-            s,
-        }
+        Consts { a: a.clone(), ec: closed::energy_cap(a.clone()), s }
     }
 }
 
@@ -159,11 +149,7 @@ pub fn need(ok: bool, inequality: &str, lhs: &I, rhs: &I) -> Result<(), String> 
     if ok {
         Ok(())
     } else {
-        Err(format!(
-            "{inequality} fails: lhs ∈ {}, rhs ∈ {}",
-            show(lhs),
-            show(rhs)
-        ))
+        Err(format!("{inequality} fails: lhs ∈ {}, rhs ∈ {}", show(lhs), show(rhs)))
     }
 }
 
@@ -210,11 +196,7 @@ pub fn check_claim(
         let lo_ok = lo < hi || (point_range && lo == hi);
         ensure!(lo_ok, "{}: lo < hi unless alpha_range is a point", at());
         let end = previous.map_or(lo, |p| p.0);
-        ensure!(
-            end == lo,
-            "{}: does not start where the previous tile ends ({end:?})",
-            at()
-        );
+        ensure!(end == lo, "{}: does not start where the previous tile ends ({end:?})", at());
         let refuted = check_tile(kind.as_ref(), t, stats).map_err(|e| format!("{}: {e}", at()))?;
         let certified = t.status == Status::Certified;
         let (was_certified, was_refuted) = previous.map_or((false, false), |p| (p.1, p.2));
@@ -277,10 +259,7 @@ fn walk(
         visit(node, rank)
     })?;
     let extra = digits.map_or(0, |d| d.count());
-    ensure!(
-        extra == 0,
-        "ranks has {extra} more digits than the tree has 'a' leaves"
-    );
+    ensure!(extra == 0, "ranks has {extra} more digits than the tree has 'a' leaves");
     Ok(shape)
 }
 
@@ -293,25 +272,14 @@ fn check_tile(kind: &dyn ClaimKind, t: &Tile, stats: &mut Stats) -> Result<Optio
     let layout = kind.covers();
     let n = t.covers.len();
     let partial = !certified && kind.partial() && n < layout.len();
-    ensure!(
-        n == layout.len() || partial,
-        "{n} covers, the claim needs {}",
-        layout.len()
-    );
+    ensure!(n == layout.len() || partial, "{n} covers, the claim needs {}", layout.len());
     let mut failed_leaves = 0u64;
     let (mut trees, mut kept) = (Vec::new(), 0usize);
     let mut roots = Vec::new();
     for (k, (cover, &(chart, letters, ranked))) in t.covers.iter().zip(layout).enumerate() {
         let at = format!("cover {k} ({})", chart.name());
-        ensure!(
-            cover.chart == chart.name(),
-            "{at}: chart is {:?}",
-            cover.chart
-        );
-        ensure!(
-            ranked || cover.ranks.is_none(),
-            "{at}: ranks belong to attraction covers"
-        );
+        ensure!(cover.chart == chart.name(), "{at}: chart is {:?}", cover.chart);
+        ensure!(ranked || cover.ranks.is_none(), "{at}: ranks belong to attraction covers");
         ensure!(
             !(ranked && certified) || cover.ranks.is_some(),
             "{at}: a certified tile's cover needs ranks"
@@ -377,9 +345,7 @@ fn check_tile(kind: &dyn ClaimKind, t: &Tile, stats: &mut Stats) -> Result<Optio
         let none = t.tile_failures.is_empty() && t.counterexamples.is_empty();
         ensure!(none, "a certified tile lists failures");
         for (k, (cover, (at, root))) in t.covers.iter().zip(roots).enumerate() {
-            rules
-                .root(k, &root)
-                .map_err(|e| format!("{at}: root {}: {e}", root.show()))?;
+            rules.root(k, &root).map_err(|e| format!("{at}: root {}: {e}", root.show()))?;
             walk(root, cover, |node, rank| {
                 if !node.is_leaf() {
                     return Ok(());
@@ -393,20 +359,14 @@ fn check_tile(kind: &dyn ClaimKind, t: &Tile, stats: &mut Stats) -> Result<Optio
         return Ok(None);
     }
     let n = t.counterexamples.len();
-    ensure!(
-        n <= MAX_COUNTEREXAMPLES,
-        "{n} counterexamples (at most {MAX_COUNTEREXAMPLES})"
-    );
+    ensure!(n <= MAX_COUNTEREXAMPLES, "{n} counterexamples (at most {MAX_COUNTEREXAMPLES})");
     for (i, ce) in t.counterexamples.iter().enumerate() {
         let at = format!("counterexample {i} (path {})", ce.path);
         let chart = layout.iter().map(|c| c.0).find(|c| c.name() == ce.chart);
         let chart = chart.ok_or_else(|| format!("{at}: chart {:?} has no cover", ce.chart))?;
         let bx = Bx::from_record(box_numbers(&ce.box_chart));
         let path_ok = ce.path.bytes().all(|c| c == b'L' || c == b'U');
-        ensure!(
-            ce.alpha == t.alpha && bx.is_valid() && path_ok,
-            "{at}: not a box of this tile"
-        );
+        ensure!(ce.alpha == t.alpha && bx.is_valid() && path_ok, "{at}: not a box of this tile");
         if let Some(w) = &ce.witness {
             let inside = (0..2).all(|d| bx.lo[d] <= w.point[d] && w.point[d] <= bx.hi[d]);
             let ok = inside
@@ -472,6 +432,21 @@ pub fn min_upper(xs: &[I]) -> I {
         .reduce(|m, s| m.min(&s))
         .map(I::point)
         .unwrap_or(I::EMPTY)
+}
+
+/// `Err("<what> ≥ 0 fails: …")` unless every member of x is ≥ 0.
+pub fn nonneg(x: &I, what: &str) -> Result<(), String> {
+    need(x.ge_f(0.0), &format!("{what} ≥ 0"), x, &pt(0.0))
+}
+
+/// A point of β1 given in the impact chart (a witness), with the constants of its α and its
+/// sampled state (β̄, v).
+pub fn beta1_point(chart: Chart, w: &Witness) -> Result<(Consts, I, I), String> {
+    let [tau, v] = w.point;
+    if !(chart == Chart::Impact && (0.0..2.0).contains(&tau) && v < 1.0) {
+        return Err("not a point of β1 in the impact chart".into());
+    }
+    Ok((Consts::new(&pt(w.alpha)), closed::impact_height(pt(tau), pt(v)), pt(v)))
 }
 
 /// A point interval of an f64.

@@ -12,7 +12,7 @@
 //! R, and x* ≠ e1 since f̄(x*) ∈ β2 while f̄(e1) = e1 ∈ β1. A periodic orbit other than e1 never
 //! enters a set on which f̄ contracts to e1, so the tile's claim is false for every α of it.
 
-use super::{need, pt, Consts};
+use super::{need, nonneg, pt, Consts};
 use crate::identities;
 use crate::interval::I;
 use crate::model::{closed as c, first as f};
@@ -66,11 +66,7 @@ pub fn check(o: &Orbit, k: &Consts) -> Result<u32, String> {
     let ok = numbers.all(|x| x.is_finite())
         && x.is_valid()
         && (0..2).all(|d| x.lo[d] <= m[d] && m[d] <= x.hi[d] && x.hi[d] < f64::INFINITY);
-    ensure!(
-        ok,
-        "the Krawczyk box {} is not finite around the centre {m:?}",
-        x.show()
-    );
+    ensure!(ok, "the Krawczyk box {} is not finite around the centre {m:?}", x.show());
     let kr = krawczyk(p, &x, m, o.preconditioner, &k.a);
     for (d, kd) in kr.iter().enumerate() {
         let inside =
@@ -85,14 +81,10 @@ pub fn check(o: &Orbit, k: &Consts) -> Result<u32, String> {
         ensure!(b.is_valid(), "state {j} {} is not a box", b.show());
         let (h, v) = (b.side(0), b.side(1));
         for (d, side) in [&h, &v].into_iter().enumerate() {
-            let what = if j == 0 {
-                "X₀ ⊇ 𝒦r(X)"
-            } else {
-                "X_j ⊇ image of X_{j−1}"
-            };
+            let what = if j == 0 { "X₀ ⊇ 𝒦r(X)" } else { "X_j ⊇ image of X_{j−1}" };
             need(image[d].within(side), what, &image[d], side).map_err(at)?;
         }
-        need(h.ge_f(0.0), "β̄ ≥ 0", &h, &zero).map_err(at)?;
+        nonneg(&h, "β̄").map_err(at)?;
         let g = c::guard(h.clone(), v.clone());
         if j == 0 {
             need(g.lt_f(0.0), "g < 0 (β1)", &g, &zero).map_err(at)?;
@@ -101,11 +93,7 @@ pub fn check(o: &Orbit, k: &Consts) -> Result<u32, String> {
         }
         let e = c::energy(h.clone(), v.clone());
         need(e.le(&k.ec), "E ≤ E_c(α)", &e, &k.ec).map_err(at)?;
-        let next = if j == 0 {
-            c::f1(h, v, k.a.clone())
-        } else {
-            f::flight_return(h, v)
-        };
+        let next = if j == 0 { c::f1(h, v, k.a.clone()) } else { f::flight_return(h, v) };
         image = [next.0, next.1];
     }
     Ok(p)
