@@ -270,7 +270,7 @@ impl Graph {
 
     fn classify(&self, chart: Chart, b: &Box2) -> Kind {
         let energy = Self::energy(chart, b);
-        if energy.inf() > self.k.energy_cap.sup() {
+        if crate::interval::certainly_lt(self.k.energy_cap, energy) {
             return Kind::Outside;
         }
         let (a, v) = b.sides();
@@ -298,6 +298,13 @@ impl Graph {
             lhs: [0.0, 0.0],
             rhs: [0.0, 0.0],
         })?;
+        if h1.is_empty() || v1.is_empty() {
+            return Err(Violation {
+                inequality: "a defined image enclosure".into(),
+                lhs: bounds(h1),
+                rhs: bounds(v1),
+            });
+        }
         let energy_ok = match chart {
             // E∘F^T = E: the image of a point of R is in R.
             Chart::Flight | Chart::Rising => true,

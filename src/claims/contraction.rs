@@ -116,7 +116,7 @@ pub fn prove_with(tile: AlphaTile, kset: KSet, limits: Limits) -> TileProof {
     let alpha = tile.interval();
     let lambda = kset.lambda(alpha);
     let mut tile_failures = Vec::new();
-    if !(kset.radius > 0.0 && lambda.sup() < 1.0) {
+    if !(kset.radius > 0.0 && !lambda.is_empty() && lambda.sup() < 1.0) {
         tile_failures.push(Violation {
             inequality: "λ = α(1 + 2/c) < 1 and ρ > 0".into(),
             lhs: bounds(lambda),

@@ -19,7 +19,9 @@
 use super::{bounds, point, split_or_fail, Claim, ClaimName, Limits, TileConstants, TileProof};
 use crate::alpha::AlphaTile;
 use crate::boxes::Box2;
-use crate::interval::{certainly_le, certainly_lt, iv, pt, I, ONE};
+use crate::interval::{
+    certainly_le, certainly_lt, certainly_nonneg, certainly_nonpos, iv, pt, I, ONE,
+};
 use crate::oscillator::charts::Chart;
 use crate::oscillator::model;
 use crate::subdivision::{
@@ -133,7 +135,9 @@ impl EnergyLossTest {
         // On the domain E > E_c, so (1 + α) E ≥ (1 + α) max(E, E_c).
         let e_floor = pt(e.inf().max(self.k.energy_cap.inf()));
         let via_potential = model::impact_velocity_potential(v, a) - (ONE + a) * e_floor;
-        let upper = direct.sup().min(via_potential.sup());
+        // An empty enclosure (an undefined operation) proves nothing: its bound is +∞.
+        let sup = |x: I| if x.is_empty() { f64::INFINITY } else { x.sup() };
+        let upper = sup(direct).min(sup(via_potential));
         (upper, direct)
     }
 
@@ -153,9 +157,12 @@ impl EnergyLossTest {
             _ => certainly_le(self.k.energy_loss_sup, self.bound_value),
         };
         let edge_route = v.inf() > corner.sup()
-            || model::edge_energy_loss_slope(iv(v.inf(), corner.sup()), a).inf() >= 0.0;
+            || certainly_nonneg(model::edge_energy_loss_slope(iv(v.inf(), corner.sup()), a));
         let boundary_route = v.sup() < corner.inf()
-            || model::impact_velocity_potential_slope(iv(corner.inf(), v.sup()), a).sup() <= 0.0;
+            || certainly_nonpos(model::impact_velocity_potential_slope(
+                iv(corner.inf(), v.sup()),
+                a,
+            ));
         sup_below_bound && edge_route && boundary_route
     }
 
@@ -197,7 +204,7 @@ impl BoxTest for EnergyLossTest {
             return Decision::Leaf(LEAF_OUTSIDE);
         }
         let (upper, direct) = self.energy_loss_upper(tau, v);
-        if upper <= self.bound_value.inf() {
+        if !self.bound_value.is_empty() && upper <= self.bound_value.inf() {
             return Decision::Leaf(LEAF_BOUND);
         }
         // The argument is valid on any box; the prover keeps it to small boxes (τ side ≤ 1/2,
@@ -226,7 +233,7 @@ impl BoxTest for EnergyLossTest {
 /// starting at energy E0 > E_c enters R after at most n = ⌈(E0 − E_c)/|B|⌉ impacts and within
 /// t_R = 2√(2 E0) · n.
 pub fn impacts_to_enter_r(e0: f64, energy_cap: I, bound: I) -> Option<(u64, f64)> {
-    if bound.sup() >= 0.0 {
+    if bound.is_empty() || energy_cap.is_empty() || bound.sup() >= 0.0 {
         return None;
     }
     let excess = pt(e0) - energy_cap;

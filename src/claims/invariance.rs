@@ -13,7 +13,7 @@
 use super::{bounds, point, split_or_fail, Claim, ClaimName, Limits, TileConstants, TileProof};
 use crate::alpha::AlphaTile;
 use crate::boxes::Box2;
-use crate::interval::{certainly_le, certainly_lt, certainly_nonneg, pt, I};
+use crate::interval::{certainly_le, certainly_lt, certainly_nonneg, certainly_nonpos, pt, I};
 use crate::oscillator::charts::Chart;
 use crate::oscillator::model;
 use crate::subdivision::{
@@ -77,10 +77,12 @@ pub fn image_stays_in_r(tau: I, v: I, k: &TileConstants) -> bool {
         return true;
     }
     let h = model::height_from_collision_time(tau, v);
-    let e = model::energy(h, v);
-    let excess = (e - k.energy_cap).sup().min(0.0);
-    let de = model::energy_loss(h, v, k.alpha);
-    !de.is_empty() && (de + pt(excess)).sup() <= 0.0
+    let e = model::energy(h, v) - k.energy_cap;
+    if e.is_empty() {
+        return false;
+    }
+    let excess = pt(e.sup().min(0.0));
+    certainly_nonpos(model::energy_loss(h, v, k.alpha) + excess)
 }
 
 struct InvarianceTest {

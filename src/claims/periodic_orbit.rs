@@ -15,7 +15,7 @@
 
 use crate::alpha::AlphaTile;
 use crate::boxes::Box2;
-use crate::interval::{certainly_le, certainly_lt, iv, pt, I, ONE, ZERO};
+use crate::interval::{certainly_le, certainly_lt, certainly_nonneg, iv, pt, I, ONE, ZERO};
 use crate::oscillator::model;
 use serde_json::json;
 
@@ -95,8 +95,16 @@ fn krawczyk(k: u32, x: Box2, m: [f64; 2], y: [[f64; 2]; 2], alpha: I) -> Box2 {
     Box2::new(out[0].inf(), out[0].sup(), out[1].inf(), out[1].sup())
 }
 
+/// inner ⊆ int(outer), for boxes with finite, ordered bounds (an empty enclosure, written with
+/// lo = +∞ and hi = −∞, is never interior).
 fn interior(inner: &Box2, outer: &Box2) -> bool {
-    (0..2).all(|d| outer.lo[d] < inner.lo[d] && inner.hi[d] < outer.hi[d])
+    (0..2).all(|d| {
+        inner.lo[d] <= inner.hi[d]
+            && inner.lo[d].is_finite()
+            && inner.hi[d].is_finite()
+            && outer.lo[d] < inner.lo[d]
+            && inner.hi[d] < outer.hi[d]
+    })
 }
 
 /// The largest K with a subharmonic at every α of the tile: ⌊(1 + α_lo)/(1 − α_lo)⌋ (eq. 18),
@@ -148,14 +156,14 @@ pub fn certify(k: u32, tile: AlphaTile) -> Option<PeriodicOrbit> {
     let (verified, x) = found?;
     let cap = model::energy_cap(alpha);
     let (xh, xv) = x.sides();
-    let in_beta1 = xh.inf() >= 0.0 && certainly_lt(model::impact_guard(xh, xv), ZERO);
+    let in_beta1 = certainly_nonneg(xh) && certainly_lt(model::impact_guard(xh, xv), ZERO);
     if !(in_beta1 && certainly_le(model::energy(xh, xv), cap)) {
         return None;
     }
     let mut states = vec![x];
     let (mut h, mut v) = model::impact_map(xh, xv, alpha);
     for j in 1..k {
-        let in_beta2 = h.inf() >= 0.0 && model::impact_guard(h, v).inf() >= 0.0;
+        let in_beta2 = certainly_nonneg(h) && certainly_nonneg(model::impact_guard(h, v));
         if !(in_beta2 && certainly_le(model::energy(h, v), cap)) {
             return None;
         }
