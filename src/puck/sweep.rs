@@ -145,7 +145,7 @@ fn draw<DB: DrawingBackend>(
         .iter()
         .map(|c| c.best_percent.max(c.default_percent))
         .fold(3.5f64, f64::max)
-        * 1.1;
+        * 1.35;
     // The x axis is log10(x*/h), labelled with x*/h itself.
     let lg = |q: f64| q.log10();
     let (x0, x1) = (
@@ -251,7 +251,7 @@ fn draw<DB: DrawingBackend>(
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font(("sans-serif", 15))
-            .position(SeriesLabelPosition::UpperRight)
+            .position(SeriesLabelPosition::UpperLeft)
             .draw()
             .map_err(e)?;
     }
