@@ -180,13 +180,16 @@ pub const Q_WEIGHTS: [[f64; 4]; 6] = [
     [1.0, 1.0, 64.0, 1.0],
 ];
 
-/// The factor L (lower triangular) of the Stein solution for Q(weights), and that solution.
+/// A 4 × 4 binary64 matrix, row major.
+type Mat4 = [[f64; 4]; 4];
+
+/// The Stein solution P for Q(weights) and its lower-triangular Cholesky factor L.
 fn lyapunov_factor(
     acl: &Matrix4<f64>,
     rho_p: f64,
     h: f64,
     weights: [f64; 4],
-) -> Option<([[f64; 4]; 4], [[f64; 4]; 4])> {
+) -> Option<(Mat4, Mat4)> {
     let pm = lyapunov::solve_stein(&(acl / rho_p), &q_matrix(h, weights))?;
     let lm = pm.cholesky()?.l();
     let p = std::array::from_fn(|i| std::array::from_fn(|j| pm[(i, j)]));
