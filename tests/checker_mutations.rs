@@ -734,15 +734,34 @@ fn attraction_certificates_validate_and_report_refutations() {
         line.contains("attraction failed (certified on [0.3, ") && line.contains("; refuted on ["),
         "{line}"
     );
-    let v = value(&b.mixed);
-    let tiles = v["claims"][0]["tiles"].as_array().unwrap();
-    let plain = tiles
-        .iter()
-        .filter(|t| t["status"] == "failed" && t["parameters"].get("periodic_orbit").is_none());
-    assert!(
-        plain.count() > 0,
-        "failed tiles without an orbit claim nothing"
-    );
+    // A failed tile without an orbit claims nothing: the prover's form (a leaves as x, no
+    // ranks) and a prefix of the covers both validate.
+    let failed = |covers: usize| {
+        mutated(&b.ranked, |v| {
+            let c = claim(v, "attraction");
+            (c["status"], c["alpha_certified"]) = (json!("failed"), json!([]));
+            let t = &mut c["tiles"][0];
+            t["status"] = json!("failed");
+            let mut x = 0;
+            for k in 1..4 {
+                let c = t["covers"][k].as_object_mut().unwrap();
+                c.remove("ranks");
+                let tree = c["tree"].as_str().unwrap().replace('a', "x");
+                x += tree.matches('x').count();
+                c["tree"] = json!(tree);
+            }
+            t["failed_leaves"] = json!(if covers == 4 { x } else { 0 });
+            t["covers"].as_array_mut().unwrap().truncate(covers);
+        })
+    };
+    for covers in [4, 1, 0] {
+        let s = impactcheck::check_bytes(&failed(covers)).unwrap();
+        let line = s.line("f");
+        assert!(
+            line.contains("attraction failed (certified on no α)"),
+            "{line}"
+        );
+    }
 }
 
 #[test]
