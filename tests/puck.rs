@@ -310,7 +310,8 @@ fn recheck(c: &serde_json::Value) {
     assert!(rho < 1.0 && lyapunov::check_bound(&a_cl, &m4(&sp["p"]), rho));
     // controllability at the point
     let cm = controllability::controllability_matrix(&lin.a, &lin.b);
-    assert!(!controllability::minor(&cm).contains(0.0));
+    let minor = controllability::minor(&cm);
+    assert!(!minor.is_empty() && !minor.contains(0.0));
     // containment
     let ct = &c["claims"][4];
     let r = f(&ct["r"]);
@@ -382,7 +383,10 @@ fn recheck(c: &serde_json::Value) {
     for (b, letter) in leaves {
         let eta = b.sides();
         match letter {
-            b'o' => assert!(containment::norm2(&eta).inf() > pt(r).sqr().sup()),
+            b'o' => {
+                let q = containment::norm2(&eta);
+                assert!(!q.is_empty() && q.inf() > pt(r).sqr().sup());
+            }
             b'c' => {
                 let y = containment::from_eta(&setup.l, &eta);
                 assert!(containment::check_box(&setup, &y).is_none(), "{b:?}");

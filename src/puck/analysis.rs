@@ -128,8 +128,12 @@ impl Containment {
     /// its enclosure is not needed: this is r/√P₄₄ rounded down).
     pub fn zdot_halfwidth_percent(&self, r: f64, zdot: f64) -> f64 {
         // Along the ż axis, y = t e₄ and η = Lᵀ y = t L₄₄ e₄, so |t| ≤ r / L₄₄.
-        let v = (pt(r) / pt(self.l[3][3]) / pt(zdot.abs()) * pt(100.0)).inf();
-        v.max(0.0)
+        let v = pt(r) / pt(self.l[3][3]) / pt(zdot.abs()) * pt(100.0);
+        if v.is_empty() {
+            0.0
+        } else {
+            v.inf().max(0.0)
+        }
     }
 }
 
@@ -204,7 +208,9 @@ pub fn analyse(t: Task, s: &Settings, progress: &crate::prover::Progress) -> Ana
     let lin = jacobian::linearize(&pbox, s.u_star);
     let fixed_point = {
         let scale = t.x.abs().max((2.0 * t.h).sqrt()).max(1.0);
-        let refuted: Vec<usize> = (0..4).filter(|&i| !lin.residual[i].contains(0.0)).collect();
+        let refuted: Vec<usize> = (0..4)
+            .filter(|&i| !lin.residual[i].is_empty() && !lin.residual[i].contains(0.0))
+            .collect();
         let certified = refuted.is_empty()
             && lin
                 .residual
@@ -225,7 +231,7 @@ pub fn analyse(t: Task, s: &Settings, progress: &crate::prover::Progress) -> Ana
     let mut paper_matrix_wrong = Vec::new();
     for i in 0..4 {
         for (j, &col) in controllability::MINOR_COLUMNS.iter().enumerate() {
-            if c[i][col].disjoint(paper[i][j]) {
+            if jacobian::proved_apart(c[i][col], paper[i][j]) {
                 paper_matrix_wrong.push((i + 1, j + 1, c[i][col], paper[i][j]));
             }
         }

@@ -108,7 +108,7 @@ pub fn document(a: &Analysis, display_gravity: f64) -> Value {
         "minor_columns": MINOR_COLUMNS,
         "minor": ivj(c.minor),
         "paper_determinant": ivj(c.paper_determinant),
-        "paper_determinant_consistent": !c.minor.disjoint(c.paper_determinant),
+        "paper_determinant_consistent": !super::jacobian::proved_apart(c.minor, c.paper_determinant),
         "paper_b_a2b_wrong": c.paper_matrix_wrong.iter().map(|(i, j, ad, paper)| json!({
             "row": i, "col": j, "ad": ivj(*ad), "paper": ivj(*paper)
         })).collect::<Vec<_>>(),

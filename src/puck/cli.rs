@@ -471,7 +471,11 @@ pub fn text(r: &Request, a: &Analysis, doc: &serde_json::Value) -> String {
         status(st(2)),
         fmt_iv(c.minor),
         fmt_iv(c.paper_determinant),
-        if c.minor.disjoint(c.paper_determinant) { "refuted" } else { "consistent" },
+        if super::jacobian::proved_apart(c.minor, c.paper_determinant) {
+            "refuted"
+        } else {
+            "consistent"
+        },
         c.paper_matrix_wrong.len(),
         c.conditioning.map_or("not enclosed".into(), |k| format!("[{:.6}, {:.6}]", k.kappa[0], k.kappa[1])),
         c.over_box.as_ref().map_or(String::new(), |(p, tr)| format!(

@@ -219,8 +219,13 @@ pub fn conditioning(c: &IMat<4, 8>) -> Option<Conditioning> {
     };
     let col = |k: usize| -> [f64; 4] { std::array::from_fn(|i| eig.eigenvectors[(i, k)]) };
     let (v_max, v_min) = (col(imax), col(imin));
-    let lmax_lo = rayleigh(&m, &v_max).inf();
-    let lmin_hi = rayleigh(&m, &v_min).sup();
+    let (rmax, rmin) = (rayleigh(&m, &v_max), rayleigh(&m, &v_min));
+    // An empty enclosure has inf = +∞ and sup = −∞ in inari: it proves nothing.
+    if rmax.is_empty() || rmin.is_empty() {
+        return None;
+    }
+    let lmax_lo = rmax.inf();
+    let lmin_hi = rmin.sup();
     let (emax, emin) = (eig.eigenvalues[imax], eig.eigenvalues[imin]);
     if !(emin > 0.0 && lmax_lo > 0.0) {
         return None;
@@ -299,7 +304,9 @@ mod tests {
         let paper = paper_b_a2b(a, x, h);
         let wrong: Vec<(usize, usize)> = (0..4)
             .flat_map(|i| (0..4).map(move |j| (i, j)))
-            .filter(|&(i, j)| c[i][MINOR_COLUMNS[j]].disjoint(paper[i][j]))
+            .filter(|&(i, j)| {
+                crate::puck::jacobian::proved_apart(c[i][MINOR_COLUMNS[j]], paper[i][j])
+            })
             .collect();
         assert_eq!(wrong, vec![(0, 2), (0, 3), (1, 3), (2, 2), (2, 3)]);
     }

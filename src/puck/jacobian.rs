@@ -133,13 +133,19 @@ pub struct EntryComparison {
     pub paper: I,
 }
 
+/// Two non-empty enclosures that share no point: the enclosed values provably differ (an empty
+/// enclosure proves nothing, although inari calls it disjoint from everything).
+pub fn proved_apart(a: I, b: I) -> bool {
+    !a.is_empty() && !b.is_empty() && a.disjoint(b)
+}
+
 /// Entry-by-entry comparison: the entries where the enclosures are disjoint (a proved
 /// discrepancy at these parameters).
 pub fn discrepancies(lin: &Linearization, paper: &(M4, M42)) -> Vec<EntryComparison> {
     let mut out = Vec::new();
     for i in 0..4 {
         for j in 0..4 {
-            if lin.a[i][j].disjoint(paper.0[i][j]) {
+            if proved_apart(lin.a[i][j], paper.0[i][j]) {
                 out.push(EntryComparison {
                     matrix: "A",
                     row: i + 1,
@@ -150,7 +156,7 @@ pub fn discrepancies(lin: &Linearization, paper: &(M4, M42)) -> Vec<EntryCompari
             }
         }
         for j in 0..2 {
-            if lin.b[i][j].disjoint(paper.1[i][j]) {
+            if proved_apart(lin.b[i][j], paper.1[i][j]) {
                 out.push(EntryComparison {
                     matrix: "B",
                     row: i + 1,
@@ -191,6 +197,14 @@ mod tests {
         for r in lin.residual {
             assert!(r.contains(0.0) && r.wid() < 1e-12);
         }
+    }
+
+    #[test]
+    fn an_empty_enclosure_proves_no_discrepancy() {
+        assert!(!proved_apart(I::EMPTY, pt(1.0)));
+        assert!(!proved_apart(pt(1.0), I::EMPTY));
+        assert!(proved_apart(pt(1.0), pt(2.0)));
+        assert!(!proved_apart(crate::interval::iv(0.0, 1.0), pt(1.0)));
     }
 
     #[test]
