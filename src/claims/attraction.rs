@@ -276,8 +276,11 @@ impl Graph {
         let (a, v) = b.sides();
         let (h, v) = chart.to_sampled(a, v);
         let r = pt(self.kset.radius);
+        // Inner enclosures of 𝒦's ball (box ⊆ ball must hold for the true ball): ρ is a double,
+        // so [−ρ, ρ] is exact; ρ/c is rounded down.
         let ball_h = iv(-1.0, 1.0) * r;
-        let ball_v = iv(-1.0, 1.0) * (r / pt(self.kset.weight));
+        let rv = (r / pt(self.kset.weight)).inf();
+        let ball_v = iv(-rv, rv);
         let in_k = !b.unbounded(0)
             && !b.unbounded(1)
             && crate::interval::certainly_subset(h - self.fixed.0, ball_h)
