@@ -485,17 +485,6 @@ impl Graph {
                 })
                 .collect();
             let ranks = longest_paths(&edges);
-            if std::env::var_os("IMPACTCERT_DEBUG").is_some() {
-                let nr = ranks.iter().filter(|r| r.is_none()).count();
-                eprintln!(
-                    "tile [{}, {}]: {} transient, {} unranked, {} leaves",
-                    self.k.alpha.inf(),
-                    self.k.alpha.sup(),
-                    transient.len(),
-                    nr,
-                    self.leaf_count()
-                );
-            }
             let unranked: Vec<usize> = (0..transient.len())
                 .filter(|&i| ranks[i].is_none())
                 .collect();
