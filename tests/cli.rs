@@ -16,6 +16,15 @@ fn json_summary(out: &Output) -> Value {
     serde_json::from_slice(&out.stdout).expect("--format json prints one JSON document")
 }
 
+/// Runs `verify ARGS --out DIR --format json`; returns the exit code and the summary.
+fn verify_json(dir: &Path, args: &[&str]) -> (Option<i32>, Value) {
+    let mut all = vec!["verify"];
+    all.extend_from_slice(args);
+    all.extend(["--out", dir.to_str().unwrap(), "--format", "json"]);
+    let out = impactcert(&all);
+    (out.status.code(), json_summary(&out))
+}
+
 fn files_in(dir: &Path) -> Vec<String> {
     let mut names: Vec<String> = std::fs::read_dir(dir)
         .map(|d| {
@@ -125,21 +134,18 @@ fn bad_input_is_one_line_exit_two_and_writes_nothing() {
 #[test]
 fn the_papers_energy_loss_bound_fails_with_boxes_at_the_corner() {
     let dir = tempfile::tempdir().unwrap();
-    let out = impactcert(&[
-        "verify",
-        "--alpha-range",
-        "0.25,0.25",
-        "--claims",
-        "energy-loss",
-        "--energy-loss-bound",
-        "paper",
-        "--out",
-        dir.path().to_str().unwrap(),
-        "--format",
-        "json",
-    ]);
-    assert_eq!(out.status.code(), Some(1));
-    let summary = json_summary(&out);
+    let (code, summary) = verify_json(
+        dir.path(),
+        &[
+            "--alpha-range",
+            "0.25,0.25",
+            "--claims",
+            "energy-loss",
+            "--energy-loss-bound",
+            "paper",
+        ],
+    );
+    assert_eq!(code, Some(1));
     let claim = &summary["claims"][0];
     assert_eq!(claim["status"], "failed");
     assert_eq!(claim["alpha_certified"], serde_json::json!([]));
@@ -226,19 +232,11 @@ fn output_is_the_same_for_any_number_of_threads() {
 #[test]
 fn attraction_above_one_third_is_refuted_by_certified_orbits() {
     let dir = tempfile::tempdir().unwrap();
-    let out = impactcert(&[
-        "verify",
-        "--alpha-range",
-        "0.333334,0.9",
-        "--claims",
-        "attraction",
-        "--out",
-        dir.path().to_str().unwrap(),
-        "--format",
-        "json",
-    ]);
-    assert_eq!(out.status.code(), Some(1));
-    let summary = json_summary(&out);
+    let (code, summary) = verify_json(
+        dir.path(),
+        &["--alpha-range", "0.333334,0.9", "--claims", "attraction"],
+    );
+    assert_eq!(code, Some(1));
     let claim = &summary["claims"][0];
     assert_eq!(claim["alpha_certified"], serde_json::json!([]));
     let orbits = claim["refuted_by_orbits"].as_array().unwrap();
