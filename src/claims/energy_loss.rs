@@ -16,7 +16,7 @@
 //!   ΔE ≤ k(β̄̇) ≤ k(v1) if k' ≥ 0 between them, above it by ΔE < H(β̄̇) − (1 + α)E_c ≤ H(v1) −
 //!   (1 + α)E_c if H' ≤ 0 between them, and both end values are ΔE_sup(α).
 
-use super::{bounds, point, split_or_fail, Claim, ClaimName, Limits, TileConstants, TileProof};
+use super::{bounds, split_or_fail, Claim, ClaimName, Limits, TileConstants, TileProof};
 use crate::alpha::AlphaTile;
 use crate::boxes::Box2;
 use crate::interval::{
@@ -170,8 +170,8 @@ impl EnergyLossTest {
     fn witness(&self, b: &Box2) -> Option<Witness> {
         let [tc, vc] = b.centre();
         let alpha = self.tile.mid();
-        let a = point(alpha);
-        let (tau, v) = (point(tc), point(vc));
+        let a = pt(alpha);
+        let (tau, v) = (pt(tc), pt(vc));
         if !(tc < model::PERIOD && vc < 1.0) {
             return None;
         }

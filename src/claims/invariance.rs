@@ -10,7 +10,7 @@
 //!   (E∘F^T = E, eq. 15) and the image height is σ ≥ 0 (flight chart) or β̄ + 2(β̄̇ − 1) ≥ 0
 //!   (rising chart, β̄̇ ≥ 1), so f̄2 maps R ∩ β2 into R.
 
-use super::{bounds, point, split_or_fail, Claim, ClaimName, Limits, TileConstants, TileProof};
+use super::{bounds, split_or_fail, Claim, ClaimName, Limits, TileConstants, TileProof};
 use crate::alpha::AlphaTile;
 use crate::boxes::Box2;
 use crate::interval::{certainly_le, certainly_lt, certainly_nonneg, certainly_nonpos, pt, I};
@@ -116,8 +116,8 @@ impl InvarianceTest {
             return None;
         }
         let alpha = self.tile.mid();
-        let a = point(alpha);
-        let (tau, v) = (point(tc), point(vc));
+        let a = pt(alpha);
+        let (tau, v) = (pt(tc), pt(vc));
         let h = model::height_from_collision_time(tau, v);
         let cap = model::energy_cap(a);
         let in_r = certainly_le(model::energy(h, v), cap);

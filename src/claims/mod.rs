@@ -19,7 +19,7 @@ pub mod periodic_orbit;
 
 use crate::alpha::AlphaTile;
 use crate::boxes::Box2;
-use crate::interval::{iv, I};
+use crate::interval::I;
 use crate::oscillator::charts::Chart;
 use crate::oscillator::model;
 use crate::subdivision::{self, BoxTest, Decision, Tree, Violation};
@@ -296,9 +296,4 @@ pub fn bounds(x: I) -> [f64; 2] {
     } else {
         [x.inf(), x.sup()]
     }
-}
-
-/// The point interval of a finite coordinate, or the empty interval.
-pub fn point(x: f64) -> I {
-    iv(x, x)
 }

@@ -15,7 +15,7 @@
 
 use crate::alpha::AlphaTile;
 use crate::boxes::Box2;
-use crate::interval::{certainly_le, certainly_lt, certainly_nonneg, iv, pt, I, ONE, ZERO};
+use crate::interval::{certainly_le, certainly_lt, certainly_nonneg, pt, I, ONE, ZERO};
 use crate::oscillator::model;
 use serde_json::json;
 
@@ -186,10 +186,6 @@ pub fn certify_any(tile: AlphaTile) -> Option<PeriodicOrbit> {
     (2..=max_period(tile)).find_map(|k| certify(k, tile))
 }
 
-/// An enclosure that contains 1/3 (the threshold where e_2 appears).
-pub fn one_third() -> I {
-    iv(1.0, 1.0) / iv(3.0, 3.0)
-}
 
 #[cfg(test)]
 mod tests {
