@@ -186,7 +186,6 @@ pub fn certify_any(tile: AlphaTile) -> Option<PeriodicOrbit> {
     (2..=max_period(tile)).find_map(|k| certify(k, tile))
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
