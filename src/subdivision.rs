@@ -122,22 +122,25 @@ impl Tree {
 
     /// Keeps the `KEPT_FAILURES` most informative failed leaves, in a deterministic order.
     pub fn trim_failures(&mut self) {
-        // Certified counterexamples first, the largest violation first; then the deepest boxes.
-        let margin = |f: &FailedLeaf| {
-            f.witness
-                .as_ref()
-                .map_or(0.0, |w| w.violation.lhs[0] - w.violation.rhs[1])
-        };
-        self.failures.sort_by(|a, b| {
-            a.witness
-                .is_none()
-                .cmp(&b.witness.is_none())
-                .then(margin(b).total_cmp(&margin(a)))
-                .then(b.depth.cmp(&a.depth))
-                .then(a.path.cmp(&b.path))
-        });
+        self.failures.sort_by(report_order);
         self.failures.truncate(KEPT_FAILURES);
     }
+}
+
+/// The order in which failed leaves are reported: certified counterexamples first, the largest
+/// violation first; then the deepest (smallest) boxes; then by tree path.
+pub fn report_order(a: &FailedLeaf, b: &FailedLeaf) -> std::cmp::Ordering {
+    let margin = |f: &FailedLeaf| {
+        f.witness
+            .as_ref()
+            .map_or(0.0, |w| w.violation.lhs[0] - w.violation.rhs[1])
+    };
+    a.witness
+        .is_none()
+        .cmp(&b.witness.is_none())
+        .then(margin(b).total_cmp(&margin(a)))
+        .then(b.depth.cmp(&a.depth))
+        .then(a.path.cmp(&b.path))
 }
 
 /// How many failed leaves a tree keeps for its report.

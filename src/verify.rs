@@ -224,20 +224,8 @@ fn tile_record(tile: AlphaTile, proof: &TileProof) -> TileRecord {
         .flat_map(|c| c.tree.failures.iter().map(move |f| (c.chart, f)))
         .collect();
     let failed_leaves = proof.covers.iter().map(|c| c.tree.failed).sum();
-    // Each tree keeps its failures sorted (worst certified violations first, then the smallest
-    // boxes); merge the trees stably on the same key.
-    let margin = |f: &FailedLeaf| {
-        f.witness
-            .as_ref()
-            .map_or(0.0, |w| w.violation.lhs[0] - w.violation.rhs[1])
-    };
-    failed.sort_by(|(_, a), (_, b)| {
-        a.witness
-            .is_none()
-            .cmp(&b.witness.is_none())
-            .then(margin(b).total_cmp(&margin(a)))
-            .then(b.depth.cmp(&a.depth))
-    });
+    // Merge the trees' samples in report order (stable, so ties keep the cover order).
+    failed.sort_by(|(_, a), (_, b)| crate::subdivision::report_order(a, b));
     TileRecord {
         alpha: [tile.lo, tile.hi],
         status: if proof.certified() {
