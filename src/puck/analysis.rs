@@ -6,6 +6,7 @@
 use super::containment::{Plane, Setup};
 use super::controllability::{self, Conditioning};
 use super::jacobian::{self, EntryComparison, Linearization};
+use super::krawczyk::{self, Krawczyk};
 use super::lyapunov::{self, SpectralBound};
 use super::poles::{self, PlaceError};
 use super::radius::{self, Search};
@@ -41,18 +42,19 @@ pub struct Settings {
 /// The fixed-point claim's result.
 #[derive(Clone, Debug)]
 pub struct FixedPoint {
-    /// Enclosure of f(w*, u*) − w*.
+    /// Enclosure of f(w*, u*) − w* for the u* asked for (informative, and the refutation).
     pub residual: [I; 4],
     /// The u* used.
     pub u_star: [I; 2],
-    /// Certified: 0 lies in every component and every width is ≤ `FIXED_POINT_TOLERANCE`·scale.
+    /// Certified: the derived u* and a Krawczyk box of the closed loop.
     pub certified: bool,
     /// Components whose enclosure excludes 0 (the claim is refuted there).
     pub refuted: Vec<usize>,
+    /// The Krawczyk box of the closed loop with the derived u* and the spectrum claim's K
+    /// (`proofs/puck.md` §3), whichever u* is asked for; `None` if there is no gain or the test
+    /// failed.
+    pub krawczyk: Option<Krawczyk>,
 }
-
-/// The relative tolerance on the residual enclosure's magnitude (times max(|x*|, |ż*|, 1)).
-pub const FIXED_POINT_TOLERANCE: f64 = 1e-9;
 
 /// The controllability claim's result.
 #[derive(Clone, Debug)]
@@ -124,11 +126,12 @@ pub struct Containment {
 }
 
 impl Containment {
-    /// The half-width of S_r along the ż axis, r/√P₄₄, as a percentage of |ż*| (upper end of
-    /// its enclosure is not needed: this is r/√P₄₄ rounded down).
-    pub fn zdot_halfwidth_percent(&self, r: f64, zdot: f64) -> f64 {
+    /// The half-width of S_r along the ż axis, r/L₄₄, as a percentage of |ż*|, rounded down:
+    /// the lower end of the enclosure of 100·r/(L₄₄·√(2h)) (the format page's shape, so a
+    /// checker's tighter enclosure has a lower end at least as large).
+    pub fn zdot_halfwidth_percent(&self, r: f64) -> f64 {
         // Along the ż axis, y = t e₄ and η = Lᵀ y = t L₄₄ e₄, so |t| ≤ r / L₄₄.
-        let v = pt(r) / pt(self.l[3][3]) / pt(zdot.abs()) * pt(100.0);
+        let v = pt(r) / pt(self.l[3][3]) / self.setup.w_star[3].abs() * pt(100.0);
         if v.is_empty() {
             0.0
         } else {
@@ -205,24 +208,7 @@ fn lyapunov_factor(
 pub fn analyse(t: Task, s: &Settings, progress: &crate::prover::Progress) -> Analysis {
     let pbox = ParamBox::point(t);
     let [alpha, x, h] = pbox.sides();
-    let lin = jacobian::linearize(&pbox, s.u_star);
-    let fixed_point = {
-        let scale = t.x.abs().max((2.0 * t.h).sqrt()).max(1.0);
-        let refuted: Vec<usize> = (0..4)
-            .filter(|&i| !lin.residual[i].is_empty() && !lin.residual[i].contains(0.0))
-            .collect();
-        let certified = refuted.is_empty()
-            && lin
-                .residual
-                .iter()
-                .all(|r| !r.is_empty() && r.mag() <= FIXED_POINT_TOLERANCE * scale);
-        FixedPoint {
-            residual: lin.residual,
-            u_star: task::u_star(alpha, h, s.u_star),
-            certified,
-            refuted,
-        }
-    };
+    let asked = jacobian::linearize(&pbox, s.u_star);
     // The linearization for claims 2-5 is always at the derived u* (the only one that fixes w*).
     let lin = jacobian::linearize(&pbox, UStar::Derived);
     let jacobian_discrepancies = jacobian::discrepancies(&lin, &jacobian::paper_matrices(&pbox));
@@ -265,6 +251,23 @@ pub fn analyse(t: Task, s: &Settings, progress: &crate::prover::Progress) -> Ana
     let w_star = task::w_star(x, h);
     let u_star = task::u_star(alpha, h, UStar::Derived);
     let zdot = -(2.0 * t.h).sqrt();
+    let fixed_point = {
+        let scale = t.x.abs().max(zdot.abs()).max(1.0);
+        let refuted: Vec<usize> = (0..4)
+            .filter(|&i| !asked.residual[i].is_empty() && !asked.residual[i].contains(0.0))
+            .collect();
+        let krawczyk = spectrum
+            .as_ref()
+            .ok()
+            .and_then(|sp| krawczyk::prove(alpha, &w_star, &u_star, &sp.k, scale));
+        FixedPoint {
+            residual: asked.residual,
+            u_star: task::u_star(alpha, h, s.u_star),
+            certified: s.u_star == UStar::Derived && krawczyk.is_some(),
+            refuted,
+            krawczyk,
+        }
+    };
     let containment = spectrum
         .as_ref()
         .ok()

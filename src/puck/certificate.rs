@@ -4,7 +4,7 @@
 //! needs to re-prove it. Objects have sorted keys, numbers are binary64 in shortest round-trip
 //! form, intervals are [lo, hi] pairs; nothing depends on timing or threads.
 
-use super::analysis::{Analysis, FIXED_POINT_TOLERANCE};
+use super::analysis::Analysis;
 use super::containment;
 use super::controllability::MINOR_COLUMNS;
 use super::radius::RadiusFailure;
@@ -67,13 +67,18 @@ pub fn document(a: &Analysis, display_gravity: f64) -> Value {
     let fp = &a.fixed_point;
     let fixed_point = json!({
         "name": "fixed-point",
-        "statement": "f(w*, u*) = w* (Proposition 3.1): the enclosure of f(w*, u*) - w* contains 0 in every component and has magnitude <= tolerance * max(|x*|, |zdot*|, 1)",
+        "statement": "f(w*, u*) = w* (Proposition 3.1) for the u* of u_star_formula: with the derived u* and the spectrum claim's K, the Krawczyk box X of the closed loop f_g(w) = f(w, u* + K(w - w*)) proves that f_g has exactly one fixed point in X and that it is w* (proofs/puck.md section 3); the paper's u* is refuted by the components of f(w*, u*) - w* whose enclosure excludes 0",
         "status": status(fp.certified),
         "u_star_formula": match s.u_star { super::task::UStar::Derived => "derived", super::task::UStar::Paper => "paper" },
         "u_star": fp.u_star.iter().map(|&x| ivj(x)).collect::<Vec<_>>(),
         "residual": fp.residual.iter().map(|&x| ivj(x)).collect::<Vec<_>>(),
-        "tolerance": FIXED_POINT_TOLERANCE,
         "refuted_components": fp.refuted,
+        "krawczyk": fp.krawczyk.as_ref().map(|k| json!({
+            "centre": k.centre,
+            "box": k.x,
+            "preconditioner": k.y,
+            "image": k.image.iter().map(|&x| ivj(x)).collect::<Vec<_>>(),
+        })),
     });
     let lin = &a.linearization;
     let jacobians = json!({
@@ -166,7 +171,7 @@ pub fn document(a: &Analysis, display_gravity: f64) -> Value {
                 "plane": {"x": s.plane.x, "z": s.plane.z},
                 "k": ct.setup.k,
                 "r": cert.map(|p| p.r),
-                "zdot_halfwidth_percent": cert.map(|p| ct.zdot_halfwidth_percent(p.r, zd)),
+                "zdot_halfwidth_percent": cert.map(|p| ct.zdot_halfwidth_percent(p.r)),
                 "root": cert.map(|p| boxj(&containment::root(p.r))),
                 "leaves": cert.and_then(|p| p.tree.as_ref().map(|t| t.leaves)),
                 "max_depth": cert.and_then(|p| p.tree.as_ref().map(|t| t.max_depth)),

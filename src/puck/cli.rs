@@ -417,23 +417,32 @@ pub fn text(r: &Request, a: &Analysis, doc: &serde_json::Value) -> String {
     let claims = doc["claims"].as_array().cloned().unwrap_or_default();
     let st = |i: usize| claims.get(i).is_some_and(|c| c["status"] == "certified");
     let fp = &a.fixed_point;
+    let krawczyk = fp.krawczyk.as_ref().map_or(
+        "no Krawczyk box of the closed loop".into(),
+        |k| {
+            format!(
+                "Krawczyk box of the closed loop (half-width {:.1e}): w* is its only fixed point there",
+                0.5 * (k.x[0][1] - k.x[0][0])
+            )
+        },
+    );
     let _ = writeln!(
         s,
-        "{:<16} {:<10} u* = ({}, {}); f(w*, u*) − w* ∈ {}{}",
+        "{:<16} {:<10} u* = ({}, {}); {krawczyk}{}",
         "fixed-point",
         status(st(0)),
         fmt_iv(fp.u_star[0]),
         fmt_iv(fp.u_star[1]),
-        fp.residual
-            .iter()
-            .map(|&x| fmt_iv(x))
-            .collect::<Vec<_>>()
-            .join(" × "),
         if fp.refuted.is_empty() {
             String::new()
         } else {
             format!(
-                " — refuted: component(s) {:?} exclude 0",
+                " — this u* is refuted: f(w*, u*) − w* ∈ {} excludes 0 in component(s) {:?}",
+                fp.residual
+                    .iter()
+                    .map(|&x| fmt_iv(x))
+                    .collect::<Vec<_>>()
+                    .join(" × "),
                 fp.refuted.iter().map(|i| i + 1).collect::<Vec<_>>()
             )
         }
@@ -523,7 +532,7 @@ pub fn text(r: &Request, a: &Analysis, doc: &serde_json::Value) -> String {
                     ct.lambda,
                     ct.q_weights,
                     p.tree.as_ref().map_or(0, |t| t.leaves),
-                    ct.zdot_halfwidth_percent(p.r, zd)
+                    ct.zdot_halfwidth_percent(p.r)
                 )),
                 ct.search
                     .failed
@@ -583,7 +592,7 @@ pub fn summary(r: &Request, a: &Analysis, doc: &serde_json::Value) -> serde_json
         "condition_number": a.controllability.conditioning.map(|k| k.kappa),
         "spectrum_radius": a.spectrum.as_ref().ok().and_then(|s| s.bound.as_ref().map(|b| b.rho)),
         "radius": cert.map(|(_, p)| p.r),
-        "zdot_halfwidth_percent": cert.map(|(c, p)| c.zdot_halfwidth_percent(p.r, zd)),
+        "zdot_halfwidth_percent": cert.map(|(c, p)| c.zdot_halfwidth_percent(p.r)),
         "outer_estimate_percent": a.outer.map(|(v, _)| 100.0 * v / zd),
         "claims": claims,
         "certificate": r.out.as_ref().map(|p| p.display().to_string()),

@@ -6,6 +6,7 @@
 //! - [`dual`]: forward-mode dual numbers, for the Jacobians;
 //! - [`task`]: the task point w*, the fixing input u* (Proposition 3.1), parameter boxes;
 //! - [`jacobian`]: A = D_w f, B = D_u f by AD, and the paper's matrices;
+//! - [`krawczyk`]: the fixed point of the closed loop by a Krawczyk box;
 //! - [`imatrix`]: interval matrices (determinant, characteristic polynomial, Cholesky);
 //! - [`tree`]: N-dimensional subdivision trees;
 //! - [`controllability`]: Proposition 3.2 by a 4 × 4 minor, and κ(C);
@@ -27,6 +28,7 @@ pub mod controllability;
 pub mod dual;
 pub mod imatrix;
 pub mod jacobian;
+pub mod krawczyk;
 pub mod lyapunov;
 pub mod model;
 pub mod poles;

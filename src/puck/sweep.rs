@@ -56,14 +56,13 @@ pub struct Cell {
 
 fn certified_percent(t: Task, s: &Settings) -> f64 {
     let a = analysis::analyse(t, s, &Progress::hidden());
-    let zd = (2.0 * t.h).sqrt();
     a.containment
         .as_ref()
         .and_then(|c| {
             c.search
                 .certified
                 .as_ref()
-                .map(|p| c.zdot_halfwidth_percent(p.r, zd))
+                .map(|p| c.zdot_halfwidth_percent(p.r))
         })
         .unwrap_or(0.0)
 }
