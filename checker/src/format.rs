@@ -190,9 +190,9 @@ pub fn read_limited(path: &Path) -> Result<Vec<u8>, String> {
     Ok(bytes)
 }
 
-/// Parses a document: first its version alone (so that a future version is reported as such,
-/// not as unknown keys), then the whole record strictly.
-pub fn parse(bytes: &[u8]) -> Result<Certificate, String> {
+/// Reads a document's version alone (so that a future version is reported as such, not as
+/// unknown keys) and returns its model name, if it has one.
+pub fn probe(bytes: &[u8]) -> Result<Option<String>, String> {
     if bytes.len() as u64 > MAX_BYTES {
         return Err(format!("larger than the {} MiB limit", MAX_BYTES >> 20));
     }
@@ -202,6 +202,7 @@ pub fn parse(bytes: &[u8]) -> Result<Certificate, String> {
     #[derive(Deserialize)]
     struct Version {
         format_version: Option<serde_json::Value>,
+        model: Option<serde_json::Value>,
     }
     let v: Version =
         serde_json::from_slice(bytes).map_err(|e| format!("not a JSON certificate: {e}"))?;
@@ -214,6 +215,12 @@ pub fn parse(bytes: &[u8]) -> Result<Certificate, String> {
         }
         None => return Err("no format_version".into()),
     }
+    Ok(v.model.and_then(|m| m.get("name").and_then(|n| n.as_str().map(String::from))))
+}
+
+/// Parses a document: first its version alone (`probe`), then the whole record strictly.
+pub fn parse(bytes: &[u8]) -> Result<Certificate, String> {
+    probe(bytes)?;
     serde_json::from_slice(bytes).map_err(|e| format!("malformed certificate: {e}"))
 }
 

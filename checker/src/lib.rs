@@ -29,6 +29,7 @@ mod identities;
 mod interval;
 mod model;
 mod num;
+mod puck;
 mod tree;
 
 pub use format::{FORMAT_VERSION, MAX_BYTES};
@@ -113,12 +114,17 @@ pub struct ClaimSummary {
     pub refuted: Vec<[f64; 2]>,
     /// The periods of those orbits.
     pub periods: Vec<u32>,
+    /// What a failed claim of a puck certificate still shows ("failed (refuted: …)").
+    pub note: Option<String>,
 }
 
 impl ClaimSummary {
     /// "name certified", or "name failed (certified on …[; refuted on … by certified period-K
     /// orbits])".
     fn text(&self) -> String {
+        if let Some(note) = &self.note {
+            return format!("{} {note}", self.name);
+        }
         if self.certified {
             return format!("{} certified", self.name);
         }
@@ -151,6 +157,8 @@ pub struct Summary {
     pub stats: Stats,
     /// Wall time of the check in seconds.
     pub seconds: f64,
+    /// The task (α, x*, h) of a puck certificate.
+    pub task: Option<[f64; 3]>,
 }
 
 impl Summary {
@@ -163,11 +171,13 @@ impl Summary {
         } else {
             String::new()
         };
+        let range = match self.task {
+            Some([a, x, h]) => format!("puck α = {a}, x* = {x}, h = {h}"),
+            None => format!("α ∈ [{}, {}]", self.alpha_range[0], self.alpha_range[1]),
+        };
         format!(
-            "{name}: valid: {}; α ∈ [{}, {}]; {} boxes checked{refined} ({} leaves decoded, {} witnesses and {} periodic orbits confirmed) in {:.3} s; MPFR precision {PREC} bits",
+            "{name}: valid: {}; {range}; {} boxes checked{refined} ({} leaves decoded, {} witnesses and {} periodic orbits confirmed) in {:.3} s; MPFR precision {PREC} bits",
             claims.join(", "),
-            self.alpha_range[0],
-            self.alpha_range[1],
             s.proved,
             s.decoded,
             s.witnesses,
@@ -181,6 +191,24 @@ impl Summary {
 pub fn check_bytes(bytes: &[u8]) -> Result<Summary, Error> {
     let start = Instant::now();
     identities::established().map_err(|e| rejected(format!("cannot validate anything: {e}")))?;
+    if format::probe(bytes).map_err(malformed)?.as_deref() == Some("puck") {
+        let c = puck::check(bytes).map_err(|(m, e)| if m { malformed(e) } else { rejected(e) })?;
+        let claim = |(name, note): (String, Option<String>)| ClaimSummary {
+            name,
+            certified: note.is_none(),
+            alpha_certified: if note.is_none() { vec![[c.task[0]; 2]] } else { Vec::new() },
+            refuted: Vec::new(),
+            periods: Vec::new(),
+            note,
+        };
+        return Ok(Summary {
+            alpha_range: [c.task[0]; 2],
+            claims: c.claims.into_iter().map(claim).collect(),
+            stats: Stats { proved: c.proved, decoded: c.proved, ..Stats::default() },
+            seconds: start.elapsed().as_secs_f64(),
+            task: Some(c.task),
+        });
+    }
     let cert = format::parse(bytes).map_err(malformed)?;
     let mut stats = Stats::default();
     let claims = check_certificate(&cert, &mut stats).map_err(rejected)?;
@@ -189,6 +217,7 @@ pub fn check_bytes(bytes: &[u8]) -> Result<Summary, Error> {
         claims,
         stats,
         seconds: start.elapsed().as_secs_f64(),
+        task: None,
     })
 }
 
@@ -227,7 +256,8 @@ fn check_certificate(
 
 const USAGE: &str = "usage: impactcheck CERTIFICATE.json...
 
-Re-validates stability certificates (format version 1) without trusting the prover: every
+Re-validates certificates (format version 1: the relaxation oscillator and the puck juggler)
+without trusting the prover: every
 tree is re-derived from its root and every leaf of every certified tile is re-proved with
 MPFR interval arithmetic. Prints one line per valid certificate; stops at the first problem.
 

@@ -196,10 +196,10 @@ impl<T: Num> Mul for Dual<T> {
 
 impl<T: Num> Div for Dual<T> {
     type Output = Self;
-    /// (u/v)' = (u'v − uv')/v².
+    /// (u/v)' = (u' − (u/v)v')/v (the prover's shape, so that interval enclosures nest).
     fn div(self, y: Self) -> Self {
-        let d = (self.d * y.v.clone() - self.v.clone() * y.d) / y.v.clone().sqr();
-        Dual { v: self.v / y.v, d }
+        let q = self.v / y.v.clone();
+        Dual { d: (self.d - q.clone() * y.d) / y.v, v: q }
     }
 }
 
@@ -213,6 +213,10 @@ impl<T: Num> Neg for Dual<T> {
 impl<T: Num> Num for Dual<T> {
     fn int(n: i64) -> Self {
         Dual::cst(T::int(n))
+    }
+    /// (u²)' = (u + u)u', with the tight square of the value.
+    fn sqr(self) -> Self {
+        Dual { d: (self.v.clone() + self.v.clone()) * self.d, v: self.v.sqr() }
     }
 }
 

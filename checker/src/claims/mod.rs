@@ -187,6 +187,7 @@ pub fn check_claim(
         alpha_certified: Vec::new(),
         refuted: Vec::new(),
         periods: Vec::new(),
+        note: None,
     };
     // (end of the previous tile, whether it was certified, whether it was refuted)
     let mut previous: Option<(f64, bool, bool)> = None;

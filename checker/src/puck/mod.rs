@@ -1,0 +1,201 @@
+//! Puck-juggler certificates (`proofs/puck-certificate-format.md`): the
+//! strict reader of the common schema (a wrong shape there is malformed, exit 2), the claim
+//! order, a decoder of N-dimensional subdivision trees, and parallel leaf checking. The claims
+//! themselves are in `claims.rs` (a wrong shape there is a rejection, exit 1), the model in
+//! `model.rs`.
+
+mod claims;
+mod model;
+
+use crate::tree::split_point;
+use serde::Deserialize;
+use serde_json::Value;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)] // informative fields are parsed (so typed) but not used
+struct Certificate {
+    format_version: u64,
+    generator: String,
+    model: Model,
+    display_units: DisplayUnits,
+    parameters: Parameters,
+    outer_estimate: Option<Outer>,
+    claims: Vec<Value>,
+}
+
+#[derive(Deserialize, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+struct Model {
+    name: String,
+    units: String,
+    gravity: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DisplayUnits {
+    gravity: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Parameters {
+    alpha: f64,
+    x: f64,
+    h: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)]
+struct Outer {
+    zdot_perturbation: f64,
+    percent: f64,
+    reason: String,
+    informative: String,
+}
+
+/// The claims, in certificate order.
+pub const CLAIMS: [&str; 5] =
+    ["fixed-point", "jacobians", "controllability", "spectrum", "containment"];
+
+/// What a valid puck certificate showed.
+pub struct Checked {
+    /// (α, x*, h).
+    pub task: [f64; 3],
+    /// Each claim's name and `None` if certified, else a note on what it still shows.
+    pub claims: Vec<(String, Option<String>)>,
+    /// Leaves re-proved (parameter-box and containment covers).
+    pub proved: u64,
+}
+
+/// Checks a puck certificate: `Err((true, …))` if it is malformed, `Err((false, …))` if it is
+/// rejected.
+pub fn check(bytes: &[u8]) -> Result<Checked, (bool, String)> {
+    let c: Certificate = serde_json::from_slice(bytes)
+        .map_err(|e| (true, format!("malformed puck certificate: {e}")))?;
+    let reject = |e: String| (false, e);
+    let model = Model { name: "puck".into(), units: "normalized".into(), gravity: 1.0 };
+    ensure_or(c.model == model, format!("model {:?}: this checker knows {model:?}", c.model))
+        .map_err(reject)?;
+    let g = c.display_units.gravity;
+    ensure_or(g.is_finite() && g > 0.0, format!("display_units gravity {g} is not positive"))
+        .map_err(reject)?;
+    let p = &c.parameters;
+    let ok = 0.0 < p.alpha && p.alpha < 1.0 && p.x > 0.0 && p.h > 0.0;
+    ensure_or(
+        ok,
+        format!(
+            "parameters α = {}, x* = {}, h = {}: need 0 < α < 1, x* > 0, h > 0",
+            p.alpha, p.x, p.h
+        ),
+    )
+    .map_err(reject)?;
+    let names: Vec<&str> = c.claims.iter().map(|v| v["name"].as_str().unwrap_or("?")).collect();
+    ensure_or(
+        names == CLAIMS,
+        format!("claims {names:?}: this checker knows exactly {CLAIMS:?}, in this order"),
+    )
+    .map_err(reject)?;
+    let t = claims::Task::new(p.alpha, p.x, p.h);
+    let mut proved = 0;
+    let at = |i: usize| move |e: String| (false, format!("claim {:?}: {e}", CLAIMS[i]));
+    let (spectrum, k) = claims::spectrum(&t, &c.claims[3]).map_err(at(3))?;
+    let (fixed, krawczyk) = claims::fixed_point(&t, &c.claims[0], k.as_ref()).map_err(at(0))?;
+    let jacobians = claims::jacobians(&t, &c.claims[1]).map_err(at(1))?;
+    let control = claims::controllability(&t, &c.claims[2], &mut proved).map_err(at(2))?;
+    let contain =
+        claims::containment(&t, &c.claims[4], k.as_ref(), krawczyk, &mut proved).map_err(at(4))?;
+    let notes = [fixed, jacobians, control, spectrum, contain];
+    let claims = CLAIMS.iter().zip(notes).map(|(n, s)| (n.to_string(), s)).collect();
+    Ok(Checked { task: [p.alpha, p.x, p.h], claims, proved })
+}
+
+fn ensure_or(ok: bool, e: String) -> Result<(), String> {
+    if ok {
+        Ok(())
+    } else {
+        Err(e)
+    }
+}
+
+/// Decodes the pre-order `code` of a tree over an N-dimensional `root` (a digit d < N splits
+/// side d at `split_point`, then come the lower and the upper child; a lowercase letter is a
+/// leaf), calling `leaf(box, letter, path)` for every leaf, path `L`/`U` per split. Iterative:
+/// the stack holds one pending sibling per level, and a valid tree's depth is bounded by the
+/// split rule (each split halves a finite side). Returns (leaves, greatest depth).
+pub fn decode<const N: usize>(
+    root: [[f64; 2]; N],
+    code: &str,
+    mut leaf: impl FnMut(&[[f64; 2]; N], u8, &str) -> Result<(), String>,
+) -> Result<(u64, u32), String> {
+    let bytes = code.as_bytes();
+    let (mut leaves, mut depth_max, mut i) = (0u64, 0u32, 0usize);
+    let mut stack = vec![(root, 0u32, b'L')];
+    let mut path = String::new();
+    while let Some((bx, depth, letter)) = stack.pop() {
+        path.truncate(depth.saturating_sub(1) as usize);
+        if depth > 0 {
+            path.push(char::from(letter));
+        }
+        let c = *bytes
+            .get(i)
+            .ok_or_else(|| format!("tree code ends at character {i}, node {path:?} is open"))?;
+        i += 1;
+        match c {
+            b'0'..=b'9' if usize::from(c - b'0') < N => {
+                let d = usize::from(c - b'0');
+                let s = split_point(bx[d][0], bx[d][1]).ok_or_else(|| {
+                    format!(
+                        "invalid split of side {d} at path {path:?}: {:?} has no split point",
+                        bx[d]
+                    )
+                })?;
+                let (mut lo, mut hi) = (bx, bx);
+                lo[d][1] = s;
+                hi[d][0] = s;
+                stack.push((hi, depth + 1, b'U'));
+                stack.push((lo, depth + 1, b'L'));
+            }
+            b'a'..=b'z' => {
+                leaves += 1;
+                depth_max = depth_max.max(depth);
+                leaf(&bx, c, &path)?;
+            }
+            _ => {
+                return Err(format!(
+                    "tree code character {} is {:?}, not a split or a leaf",
+                    i - 1,
+                    char::from(c)
+                ))
+            }
+        }
+    }
+    ensure_or(
+        i == bytes.len(),
+        format!("tree code has {} characters after the tree ends", bytes.len() - i),
+    )?;
+    Ok((leaves, depth_max))
+}
+
+/// Runs `f` on every item, in parallel (at most 8 threads); the error of the first failing
+/// item in order, if any.
+pub fn par_all<T: Sync>(
+    items: &[T],
+    f: impl Fn(&T) -> Result<(), String> + Sync,
+) -> Result<(), String> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).clamp(1, 8);
+    let chunk = items.len().div_ceil(threads).max(1);
+    let first = std::thread::scope(|s| {
+        let handles: Vec<_> = items
+            .chunks(chunk)
+            .map(|part| s.spawn(|| part.iter().map(&f).find(Result::is_err)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|_| Some(Err("a worker panicked".into()))))
+            .collect::<Vec<_>>()
+    });
+    first.into_iter().flatten().next().unwrap_or(Ok(()))
+}
