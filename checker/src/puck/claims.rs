@@ -3,14 +3,15 @@
 //! record strictly (an unknown key is a rejection) and returns `None` if the claim is certified
 //! or a short note on what a failed claim still shows (its refutation, re-proved).
 
+use super::check_tree;
 use super::model::{self as m, Real};
-use super::{decode, par_all};
-use crate::claims::{need, pt, strict};
+use crate::claims::{need, pt};
 use crate::format::Status;
 use crate::interval::{show, I};
 use crate::num::{Dual, Num};
 use crate::tree::split_point;
 use serde::Deserialize;
+use serde_json::value::RawValue;
 use serde_json::Value;
 
 /// An interval record (`null` only in failed claims).
@@ -36,6 +37,11 @@ fn nonzero(x: &I) -> bool {
 /// x and y are non-empty and disjoint: the enclosed values differ.
 fn apart(x: &I, y: &I) -> bool {
     x.lt(y) || y.lt(x)
+}
+
+/// A claim record, strictly (unknown, duplicate or missing keys and wrong types are errors).
+fn strict<T: serde::de::DeserializeOwned>(raw: &RawValue) -> Result<T, String> {
+    serde_json::from_str(raw.get()).map_err(|e| format!("record: {e}"))
 }
 
 fn some<T: Copy>(x: &Option<T>, what: &str) -> Result<T, String> {
@@ -102,10 +108,10 @@ struct Krawczyk {
 /// `fixed-point`; also returns whether a Krawczyk box was validated (containment needs one).
 pub fn fixed_point(
     t: &Task,
-    v: &Value,
+    v: &RawValue,
     k: Option<&Gain>,
 ) -> Result<(Option<String>, bool), String> {
-    let c: FixedPoint = strict("record", v)?;
+    let c: FixedPoint = strict(v)?;
     let paper = match c.u_star_formula.as_str() {
         "derived" => false,
         "paper" => true,
@@ -216,8 +222,8 @@ fn paper_ab(t: &Task) -> ([[I; 4]; 4], [[I; 2]; 4]) {
 }
 
 /// `jacobians`.
-pub fn jacobians(t: &Task, v: &Value) -> Result<Option<String>, String> {
-    let c: Jacobians = strict("record", v)?;
+pub fn jacobians(t: &Task, v: &RawValue) -> Result<Option<String>, String> {
+    let c: Jacobians = strict(v)?;
     if c.status == Status::Failed {
         return Ok(Some("failed".into()));
     }
@@ -310,8 +316,8 @@ struct ParameterBox {
 const MINOR_COLUMNS: [usize; 4] = [0, 1, 4, 5];
 
 /// `controllability`; `proved` counts the parameter-box leaves re-proved.
-pub fn controllability(t: &Task, v: &Value, proved: &mut u64) -> Result<Option<String>, String> {
-    let c: Controllability = strict("record", v)?;
+pub fn controllability(t: &Task, v: &RawValue, proved: &mut u64) -> Result<Option<String>, String> {
+    let c: Controllability = strict(v)?;
     ensure!(
         c.minor_columns == MINOR_COLUMNS,
         "minor_columns {:?} is not [0, 1, 4, 5]",
@@ -440,47 +446,48 @@ fn over_box(b: &OverBox, proved: &mut u64) -> Result<(), String> {
     );
     ensure!(b.root[0] == p.alpha, "root's α side {:?} is not {:?}", b.root[0], p.alpha);
     let xs = iv(p.x) / (I::int(2) * iv(p.h));
-    need(xs.within(&iv(b.root[1])), "root's x̃ side ⊇ x*/(2h)", &xs, &iv(b.root[1]))?;
-    let certified = b.status == Status::Certified;
-    let mut leaves = Vec::new();
-    let shape = decode(b.root, &b.tree, |bx, c, path| {
-        ensure!(
-            c == b'n' || (c == b'x' && !certified),
-            "leaf {:?} at path {path} is not allowed",
-            char::from(c)
-        );
-        leaves.push((*bx, c, path.to_string()));
-        Ok(())
-    })?;
+    need(
+        xs.within(&iv(b.root[1])) && b.root[1][0] > 0.0,
+        "root's x̃ side ⊇ x*/(2h), in x̃ > 0",
+        &xs,
+        &iv(b.root[1]),
+    )?;
+    ensure!(
+        b.status == Status::Certified && b.failed_leaves == 0,
+        "over_box is failed, so the claim cannot be certified"
+    );
+    let shape = check_tree(
+        b.root,
+        &b.tree,
+        |c| c == b'n',
+        |bx, _| {
+            let c = bx.map(|s| split_point(s[0], s[1]).unwrap_or(s[0]));
+            let (a, x) = (iv(bx[0]), iv(bx[1]));
+            let mc = scaled_minor(pt(c[0]), pt(c[1]));
+            let d = |p: usize| {
+                let seed = |v: &I, i: usize| {
+                    if i == p {
+                        Dual::var(v.clone())
+                    } else {
+                        Dual::cst(v.clone())
+                    }
+                };
+                scaled_minor(seed(&a, 0), seed(&x, 1))
+            };
+            let (da, dx) = (d(0), d(1));
+            let mv = mc + da.d * (a - pt(c[0])) + dx.d * (x - pt(c[1]));
+            let r = mv.meet(&da.v);
+            need(nonzero(&r), "det(B̃, Ã²B̃) ≠ 0 (mean-value form ∩ plain)", &r, &z())
+        },
+    )?;
     ensure!(
         shape == (b.leaves, b.max_depth),
         "the tree has (leaves, depth) {shape:?}, the record says ({}, {})",
         b.leaves,
         b.max_depth
     );
-    let failed = leaves.iter().filter(|l| l.1 == b'x').count() as u64;
-    ensure!(
-        failed == b.failed_leaves,
-        "failed_leaves is {}, the tree has {failed}",
-        b.failed_leaves
-    );
-    ensure!(certified, "over_box status is failed, so the claim cannot be certified");
-    *proved += leaves.len() as u64;
-    par_all(&leaves, |(bx, _, path)| {
-        let c = bx.map(|s| split_point(s[0], s[1]).unwrap_or(s[0]));
-        let (a, x) = (iv(bx[0]), iv(bx[1]));
-        let mc = scaled_minor(pt(c[0]), pt(c[1]));
-        let d = |p: usize| {
-            let seed =
-                |v: &I, i: usize| if i == p { Dual::var(v.clone()) } else { Dual::cst(v.clone()) };
-            scaled_minor(seed(&a, 0), seed(&x, 1))
-        };
-        let (da, dx) = (d(0), d(1));
-        let mv = mc + da.d * (a - pt(c[0])) + dx.d * (x - pt(c[1]));
-        let r = mv.meet(&da.v);
-        need(nonzero(&r), "det(B̃, Ã²B̃) ≠ 0 (mean-value form ∩ plain)", &r, &z())
-            .map_err(|e| format!("leaf 'n' at path {path}, box {bx:?}: {e}"))
-    })
+    *proved += shape.0;
+    Ok(())
 }
 
 #[derive(Deserialize)]
@@ -516,8 +523,8 @@ fn a_cl(t: &Task, k: &Gain) -> [[I; 4]; 4] {
 }
 
 /// `spectrum`; returns the note and the gain K.
-pub fn spectrum(t: &Task, v: &Value) -> Result<(Option<String>, Option<Gain>), String> {
-    let c: Spectrum = strict("record", v)?;
+pub fn spectrum(t: &Task, v: &RawValue) -> Result<(Option<String>, Option<Gain>), String> {
+    let c: Spectrum = strict(v)?;
     if c.status == Status::Failed {
         let Some(r) = &c.refutation else { return Ok((Some("failed".into()), c.k)) };
         let k = some(&c.k, "k (of a refutation)")?;
@@ -693,12 +700,12 @@ fn contraction_leaf(t: &Task, s: &Set, h: &[[f64; 2]; 4]) -> Result<(), String> 
 /// `fixed` whether the fixed-point claim validated a Krawczyk box.
 pub fn containment(
     t: &Task,
-    v: &Value,
+    v: &RawValue,
     k: Option<&Gain>,
     fixed: bool,
     proved: &mut u64,
 ) -> Result<Option<String>, String> {
-    let c: Containment = strict("record", v)?;
+    let c: Containment = strict(v)?;
     if c.status == Status::Failed {
         return Ok(Some("failed".into()));
     }
@@ -733,29 +740,23 @@ pub fn containment(
         &half,
     )?;
     ensure!(root == [[-r, r]; 4], "root {root:?} is not [−r, r]⁴");
-    let mut leaves = Vec::new();
-    let shape = decode(root, tree, |bx, ch, path| {
-        ensure!(
-            ch == b'o' || ch == b'c',
-            "leaf {:?} at path {path} is not 'o' or 'c'",
-            char::from(ch)
-        );
-        leaves.push((*bx, ch, path.to_string()));
-        Ok(())
-    })?;
-    let want = (some(&c.leaves, "leaves")?, some(&c.max_depth, "max_depth")?);
-    ensure!(shape == want, "the tree has (leaves, depth) {shape:?}, the record says {want:?}");
-    *proved += leaves.len() as u64;
     let set = Set { l, k: kc, lambda, plane };
     let r2 = pt(r).sqr();
-    par_all(&leaves, |(bx, ch, path)| {
-        let res = if *ch == b'o' {
-            let q = norm2(&bx.map(iv));
-            need(r2.lt(&q), "Σ η² > r²", &q, &r2)
-        } else {
-            contraction_leaf(t, &set, bx)
-        };
-        res.map_err(|e| format!("leaf '{}' at path {path}, η-box {bx:?}: {e}", char::from(*ch)))
-    })?;
+    let shape = check_tree(
+        root,
+        tree,
+        |c| c == b'o' || c == b'c',
+        |bx, ch| {
+            if ch == b'o' {
+                let q = norm2(&bx.map(iv));
+                need(r2.lt(&q), "Σ η² > r²", &q, &r2)
+            } else {
+                contraction_leaf(t, &set, bx)
+            }
+        },
+    )?;
+    let want = (some(&c.leaves, "leaves")?, some(&c.max_depth, "max_depth")?);
+    ensure!(shape == want, "the tree has (leaves, depth) {shape:?}, the record says {want:?}");
+    *proved += shape.0;
     Ok(None)
 }

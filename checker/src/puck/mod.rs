@@ -9,7 +9,7 @@ mod model;
 
 use crate::tree::split_point;
 use serde::Deserialize;
-use serde_json::Value;
+use serde_json::value::RawValue;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -21,7 +21,7 @@ struct Certificate {
     display_units: DisplayUnits,
     parameters: Parameters,
     outer_estimate: Option<Outer>,
-    claims: Vec<Value>,
+    claims: Vec<Box<RawValue>>,
 }
 
 #[derive(Deserialize, Debug, PartialEq)]
@@ -92,7 +92,15 @@ pub fn check(bytes: &[u8]) -> Result<Checked, (bool, String)> {
         ),
     )
     .map_err(reject)?;
-    let names: Vec<&str> = c.claims.iter().map(|v| v["name"].as_str().unwrap_or("?")).collect();
+    #[derive(Deserialize)]
+    struct Name {
+        name: Option<serde_json::Value>,
+    }
+    let name = |r: &RawValue| {
+        let n = serde_json::from_str::<Name>(r.get()).ok().and_then(|n| n.name);
+        n.and_then(|n| n.as_str().map(String::from)).unwrap_or_else(|| "?".into())
+    };
+    let names: Vec<String> = c.claims.iter().map(|r| name(r)).collect();
     ensure_or(
         names == CLAIMS,
         format!("claims {names:?}: this checker knows exactly {CLAIMS:?}, in this order"),
@@ -179,23 +187,82 @@ pub fn decode<const N: usize>(
     Ok((leaves, depth_max))
 }
 
-/// Runs `f` on every item, in parallel (at most 8 threads); the error of the first failing
-/// item in order, if any.
-pub fn par_all<T: Sync>(
+/// Decodes the tree of `root` and proves every leaf by `check`, in parallel batches (so memory
+/// does not grow with the tree); a letter must pass `letter_ok`. A failure names the leaf's
+/// letter, path and box. Returns (leaves, greatest depth).
+pub fn check_tree<const N: usize>(
+    root: [[f64; 2]; N],
+    code: &str,
+    letter_ok: impl Fn(u8) -> bool,
+    check: impl Fn(&[[f64; 2]; N], u8) -> Result<(), String> + Sync,
+) -> Result<(u64, u32), String> {
+    const BATCH: usize = 1 << 13;
+    let mut batch: Vec<([[f64; 2]; N], u8)> = Vec::with_capacity(BATCH);
+    let mut done = 0u64;
+    let mut run = |batch: &mut Vec<([[f64; 2]; N], u8)>| {
+        let first = par_first_err(batch, |(bx, c)| check(bx, *c));
+        if let Some((j, e)) = first {
+            let (bx, c) = batch[j];
+            let path = path_of(root, code, done + j as u64);
+            return Err(format!("leaf '{}' at path {path}, box {bx:?}: {e}", char::from(c)));
+        }
+        done += batch.len() as u64;
+        batch.clear();
+        Ok(())
+    };
+    let shape = decode(root, code, |bx, c, path| {
+        ensure_or(
+            letter_ok(c),
+            format!("leaf {:?} at path {path} is not allowed here", char::from(c)),
+        )?;
+        batch.push((*bx, c));
+        if batch.len() == BATCH {
+            run(&mut batch)?;
+        }
+        Ok(())
+    })?;
+    run(&mut batch)?;
+    Ok(shape)
+}
+
+/// The path of leaf `k` (in pre-order) of a tree that decodes.
+fn path_of<const N: usize>(root: [[f64; 2]; N], code: &str, k: u64) -> String {
+    let (mut i, mut found) = (0u64, String::new());
+    let _ = decode(root, code, |_, _, path| {
+        if i == k {
+            found = path.to_string();
+            return Err(String::new());
+        }
+        i += 1;
+        Ok(())
+    });
+    found
+}
+
+/// Runs `f` on every item on all cores (at most 8 threads); the first failing item in order
+/// and its error, if any.
+fn par_first_err<T: Sync>(
     items: &[T],
     f: impl Fn(&T) -> Result<(), String> + Sync,
-) -> Result<(), String> {
+) -> Option<(usize, String)> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).clamp(1, 8);
     let chunk = items.len().div_ceil(threads).max(1);
-    let first = std::thread::scope(|s| {
+    std::thread::scope(|s| {
         let handles: Vec<_> = items
             .chunks(chunk)
-            .map(|part| s.spawn(|| part.iter().map(&f).find(Result::is_err)))
+            .enumerate()
+            .map(|(c, part)| {
+                let f = &f;
+                s.spawn(move || {
+                    part.iter()
+                        .enumerate()
+                        .find_map(|(j, x)| f(x).err().map(|e| (c * chunk + j, e)))
+                })
+            })
             .collect();
-        handles
+        let results = handles
             .into_iter()
-            .map(|h| h.join().unwrap_or_else(|_| Some(Err("a worker panicked".into()))))
-            .collect::<Vec<_>>()
-    });
-    first.into_iter().flatten().next().unwrap_or(Ok(()))
+            .map(|h| h.join().unwrap_or_else(|_| Some((0, "a worker panicked".into()))));
+        results.collect::<Vec<_>>().into_iter().flatten().next()
+    })
 }
