@@ -8,7 +8,7 @@ use super::model::{self as m, Real};
 use crate::claims::{need, pt};
 use crate::format::Status;
 use crate::interval::{show, I};
-use crate::num::{Dual, Num};
+use crate::num::Num;
 use crate::tree::split_point;
 use serde::Deserialize;
 use serde_json::value::RawValue;
@@ -156,9 +156,9 @@ fn krawczyk(t: &Task, r: &Krawczyk, k: &Gain) -> Result<bool, String> {
         (0..4).all(|i| r.bx[i][0] <= cm[i] && cm[i] <= r.bx[i][1]),
         "the centre is not in the box"
     );
-    let fm = m::closed_loop(&t.a, &t.ws, &t.us, k, &cm.map(pt));
+    let fm = m::closed_loop(&t.a, &t.ws, &t.us, k, &cm.map(pt), false).2;
     let phi: [I; 4] = std::array::from_fn(|i| pt(cm[i]) - fm[i].clone());
-    let jac = m::closed_loop_jacobian(&t.a, &t.ws, &t.us, k, &x);
+    let jac = m::closed_loop(&t.a, &t.ws, &t.us, k, &x, false).3;
     let delta = |i: usize, j: usize| I::int(i64::from(i == j));
     let y = |i: usize, j: usize| pt(r.preconditioner[i][j]);
     let d: [[I; 4]; 4] =
@@ -464,16 +464,7 @@ fn over_box(b: &OverBox, proved: &mut u64) -> Result<(), String> {
             let c = bx.map(|s| split_point(s[0], s[1]).unwrap_or(s[0]));
             let (a, x) = (iv(bx[0]), iv(bx[1]));
             let mc = scaled_minor(pt(c[0]), pt(c[1]));
-            let d = |p: usize| {
-                let seed = |v: &I, i: usize| {
-                    if i == p {
-                        Dual::var(v.clone())
-                    } else {
-                        Dual::cst(v.clone())
-                    }
-                };
-                scaled_minor(seed(&a, 0), seed(&x, 1))
-            };
+            let d = |p: usize| scaled_minor(m::seed(&a, p == 0), m::seed(&x, p == 1));
             let (da, dx) = (d(0), d(1));
             let mv = mc + da.d * (a - pt(c[0])) + dx.d * (x - pt(c[1]));
             let r = mv.meet(&da.v);
@@ -635,29 +626,7 @@ fn contraction_leaf(t: &Task, s: &Set, h: &[[f64; 2]; 4]) -> Result<(), String> 
         let r = (k + 1..4).fold(iv(h[k]), |acc, i| acc - pt(l[i][k]) * y[i].clone());
         y[k] = r / pt(l[k][k]);
     }
-    let lift = |x: &I| Dual::cst(x.clone());
-    type Pass = ([Dual<I>; 4], [Dual<I>; 2], [Dual<I>; 4]);
-    let passes: Vec<Pass> = (0..4)
-        .map(|dir| {
-            let yd: [Dual<I>; 4] =
-                std::array::from_fn(
-                    |i| if i == dir { Dual::var(y[i].clone()) } else { lift(&y[i]) },
-                );
-            let wd: [Dual<I>; 4] = std::array::from_fn(|i| lift(&t.ws[i]) + yd[i].clone());
-            let ud: [Dual<I>; 2] = std::array::from_fn(|m| {
-                (0..4).fold(lift(&t.us[m]), |acc, j| acc + Dual::f(s.k[m][j]) * yd[j].clone())
-            });
-            let f = m::step(&wd, &ud, lift(&t.a));
-            (wd, ud, f)
-        })
-        .collect();
-    let jac: [[I; 4]; 4] =
-        std::array::from_fn(|i| std::array::from_fn(|j| passes[j].2[i].d.clone()));
-    let (w, u, next) = (
-        passes[0].0.clone().map(|x| x.v),
-        passes[0].1.clone().map(|x| x.v),
-        passes[0].2.clone().map(|x| x.v),
-    );
+    let (w, u, next, jac) = m::closed_loop(&t.a, &t.ws, &t.us, &s.k, &y, true);
     need(z().lt(&w[0]), "(a) x > 0", &w[0], &z())?;
     need(z().lt(&u[0]), "(b) u1 > 0", &u[0], &z())?;
     let app = m::approach(&w, u[1].clone());

@@ -266,3 +266,64 @@ fn par_first_err<T: Sync>(
         results.collect::<Vec<_>>().into_iter().flatten().next()
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const UNIT: [[f64; 2]; 3] = [[0.0, 1.0], [0.0, 1.0], [0.0, 1.0]];
+
+    type Leaf = ([[f64; 2]; 3], u8, String);
+
+    fn leaves(code: &str) -> Result<Vec<Leaf>, String> {
+        let mut out = Vec::new();
+        decode(UNIT, code, |b, c, p| {
+            out.push((*b, c, p.to_string()));
+            Ok(())
+        })?;
+        Ok(out)
+    }
+
+    #[test]
+    fn trees_decode_into_boxes_that_cover_the_root() {
+        let l = leaves("0a2bc").unwrap();
+        assert_eq!(l.len(), 3);
+        assert_eq!((l[0].0[0], l[0].2.as_str()), ([0.0, 0.5], "L"));
+        assert_eq!(
+            (l[2].0, l[2].1, l[2].2.as_str()),
+            ([[0.5, 1.0], [0.0, 1.0], [0.5, 1.0]], b'c', "UU")
+        );
+        assert_eq!(decode(UNIT, "0a2bc", |_, _, _| Ok(())), Ok((3, 2)));
+        for bad in ["", "0a", "0abc", "3ab", "0aB", "a ", "\u{e9}"] {
+            assert!(leaves(bad).is_err(), "{bad:?}");
+        }
+        // A chain of splits towards a point runs out of doubles, whatever its length.
+        let deep = "0".repeat(1100) + &"a".repeat(1101);
+        assert!(leaves(&deep).unwrap_err().contains("no split point"));
+    }
+
+    #[test]
+    fn a_failing_leaf_is_named_by_its_path_and_the_first_one_wins() {
+        let code = "0".repeat(12) + &"a".repeat(6) + "b" + &"a".repeat(6);
+        let e = check_tree(
+            [[0.0, 1.0]],
+            &code,
+            |c| c == b'a' || c == b'b',
+            |_, c| {
+                if c == b'b' {
+                    Err("no".into())
+                } else {
+                    Ok(())
+                }
+            },
+        );
+        let e = e.unwrap_err();
+        assert_eq!(e, "leaf 'b' at path LLLLLLU, box [[0.0078125, 0.015625]]: no");
+        let e = check_tree([[0.0, 1.0]], "0ab", |c| c == b'a', |_, _| Ok(())).unwrap_err();
+        assert!(e.contains("'b' at path U is not allowed"), "{e}");
+        let items: Vec<u32> = (0..1000).collect();
+        let first =
+            par_first_err(&items, |&i| if i % 300 == 299 { Err(i.to_string()) } else { Ok(()) });
+        assert_eq!(first, Some((299, "299".into())));
+    }
+}

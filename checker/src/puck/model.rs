@@ -109,46 +109,46 @@ pub fn jacobians<T: Real>(a: &T, w: &[T; 4], u: &[T; 2]) -> ([[T; 4]; 4], [[T; 2
     (a, b)
 }
 
-/// The closed loop f_g(w) = F(w, u* + K(w − w*)), u_m = u*_m + Σ_j K_mj (w_j − w*_j).
-pub fn closed_loop<T: Real>(
-    a: &T,
-    ws: &[T; 4],
-    us: &[T; 2],
-    k: &[[f64; 4]; 2],
-    w: &[T; 4],
-) -> [T; 4] {
-    let u: [T; 2] = std::array::from_fn(|m| {
-        (0..4).fold(us[m].clone(), |acc, j| acc + T::f(k[m][j]) * (w[j].clone() - ws[j].clone()))
-    });
-    step(w, &u, a.clone())
+/// `x` as the variable of differentiation (`on`) or as a constant.
+pub fn seed<T: Num>(x: &T, on: bool) -> Dual<T> {
+    if on {
+        Dual::var(x.clone())
+    } else {
+        Dual::cst(x.clone())
+    }
 }
 
-/// The Jacobian of `closed_loop` over the box `w` (four passes of dual numbers).
-pub fn closed_loop_jacobian(
+/// The closed loop f_g(w) = F(w, u), u_m = u*_m + Σ_j K_mj·(w_j − w*_j), with its Jacobian,
+/// over the box `v` of w (`offsets` false: the Krawczyk test) or of y = w − w* (`offsets`
+/// true, w = w* + y: the containment leaves), four passes of dual numbers seeded on `v`.
+/// Returns w, u, f_g and D f_g over the box.
+pub fn closed_loop(
     a: &I,
     ws: &[I; 4],
     us: &[I; 2],
     k: &[[f64; 4]; 2],
-    w: &[I; 4],
-) -> [[I; 4]; 4] {
-    let lift = |x: &I| Dual::cst(x.clone());
-    let cols: Vec<[I; 4]> = (0..4)
+    v: &[I; 4],
+    offsets: bool,
+) -> ([I; 4], [I; 2], [I; 4], [[I; 4]; 4]) {
+    type Pass = ([Dual<I>; 4], [Dual<I>; 2], [Dual<I>; 4]);
+    let passes: Vec<Pass> = (0..4)
         .map(|dir| {
-            let wd: [Dual<I>; 4] =
-                std::array::from_fn(
-                    |i| if i == dir { Dual::var(w[i].clone()) } else { lift(&w[i]) },
-                );
-            closed_loop(
-                &lift(a),
-                &ws.clone().map(|x| lift(&x)),
-                &us.clone().map(|x| lift(&x)),
-                k,
-                &wd,
-            )
-            .map(|f| f.d)
+            let vd: [Dual<I>; 4] = std::array::from_fn(|i| seed(&v[i], i == dir));
+            let (wd, yd): ([Dual<I>; 4], [Dual<I>; 4]) = if offsets {
+                (std::array::from_fn(|i| seed(&ws[i], false) + vd[i].clone()), vd)
+            } else {
+                (vd.clone(), std::array::from_fn(|i| vd[i].clone() - seed(&ws[i], false)))
+            };
+            let ud: [Dual<I>; 2] = std::array::from_fn(|m| {
+                (0..4).fold(seed(&us[m], false), |acc, j| acc + Dual::f(k[m][j]) * yd[j].clone())
+            });
+            let f = step(&wd, &ud, seed(a, false));
+            (wd, ud, f)
         })
         .collect();
-    std::array::from_fn(|i| std::array::from_fn(|j| cols[j][i].clone()))
+    let (w, u, f) = passes[0].clone();
+    let jac = std::array::from_fn(|i| std::array::from_fn(|j| passes[j].2[i].d.clone()));
+    (w.map(|x| x.v), u.map(|x| x.v), f.map(|x| x.v), jac)
 }
 
 /// The matrix product, each entry a sum from 0 in the order of k.
@@ -220,4 +220,86 @@ pub fn cholesky(m: &[[I; 4]; 4]) -> Result<(), (usize, I)> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn p(x: f64) -> I {
+        I::f(x)
+    }
+
+    /// x ∋ v (exactly representable v), or within 10⁻¹⁴ of it.
+    fn contains(x: &I, v: f64) -> bool {
+        (x.clone() - p(v)).abs().le_f(1e-14)
+    }
+
+    #[test]
+    fn the_bar_frame_is_p_over_its_length() {
+        let (c, s) = frame(p(3.0), p(4.0));
+        assert!(contains(&c, 0.6) && contains(&s, 0.8));
+        let (c, s) = frame(p(11.0), p(0.0));
+        assert_eq!((c, s), (p(1.0), p(0.0)), "exact on the impact line");
+    }
+
+    #[test]
+    fn restitution_acts_on_the_normal_component_only() {
+        // Bar along (0.6, 0.8): normal (−0.8, 0.6). ṗ = (1, 0): v∥ = 0.6, v⊥ = −0.8.
+        let w = [p(3.0), p(4.0), p(1.0), p(0.0)];
+        let v = impact(&w, p(0.0), p(0.5));
+        // v⊥' = 0.4: ṗ' = 0.6 (0.6, 0.8) + 0.4 (−0.8, 0.6) = (0.04, 0.72).
+        assert!(contains(&v[0], 0.04) && contains(&v[1], 0.72));
+        assert!(contains(&approach(&w, p(0.25)), -1.05));
+    }
+
+    #[test]
+    fn jacobians_at_the_task_point_are_the_closed_forms() {
+        // proofs/puck.md §4 with α = 1/2, x* = 2, ż* = −2 (h = 2), T = 4.
+        let (a, zd) = (p(0.5), zdot_star(p(2.0)));
+        let ws = [p(2.0), p(0.0), p(0.0), zd.clone()];
+        let us = u_star(a.clone(), zd, false);
+        let f = step(&ws, &us, a.clone());
+        for (fi, wi) in f.iter().zip(&ws) {
+            assert!((fi.clone() - wi.clone()).abs().le_f(1e-30), "w* is fixed");
+        }
+        let (am, bm) = jacobians(&a, &ws, &us);
+        let want_a = [
+            [1.0, -8.0, 4.0, 0.0],
+            [0.0, 1.0, 0.0, -2.0],
+            [0.0, -2.0, 1.0, 0.0],
+            [0.0, 0.0, 0.0, -0.5],
+        ];
+        let want_b = [[0.0, 0.0], [-2.0, 6.0], [0.0, 0.0], [-1.0, 1.5]];
+        for i in 0..4 {
+            for j in 0..4 {
+                assert!(
+                    contains(&am[i][j], want_a[i][j]),
+                    "A{i}{j}: {}",
+                    crate::interval::show(&am[i][j])
+                );
+            }
+            for j in 0..2 {
+                assert!(contains(&bm[i][j], want_b[i][j]), "B{i}{j}");
+            }
+        }
+        // det(B, A²B) = 16 ż*⁶ α (1 + α)²/x*² = 16·64·0.5·2.25/4 = 288.
+        let m = minor(&controllability(&am, &bm), &[0, 1, 4, 5]);
+        assert!(contains(&m, 288.0), "{}", crate::interval::show(&m));
+    }
+
+    #[test]
+    fn cholesky_proves_and_refuses() {
+        let m = |d: f64, o: f64| -> [[I; 4]; 4] {
+            std::array::from_fn(|i| std::array::from_fn(|j| p(if i == j { d } else { o })))
+        };
+        assert!(cholesky(&m(1.0, 0.3)).is_ok());
+        assert_eq!(cholesky(&m(1.0, 0.5 + 1e-9)).map_err(|e| e.0), Ok(()));
+        assert_eq!(
+            cholesky(&m(1.0, -0.34)).map_err(|e| e.0),
+            Err(3),
+            "indefinite (eigenvalue 1 − 3·0.34)"
+        );
+        assert!(cholesky(&m(0.0, 0.0)).is_err(), "semidefinite is not definite");
+    }
 }
