@@ -567,3 +567,16 @@ fn names_parameters_and_schema() {
     rejected("duplicate key", 1, "duplicate field", dup.as_bytes());
     rejected("truncated", 2, "", &full[..full.len() / 2]);
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+    /// No single-byte change of a puck certificate panics the checker (it validates, is
+    /// rejected or is malformed).
+    #[test]
+    fn no_byte_mutation_panics(i in 0usize..1 << 20, byte in proptest::prelude::any::<u8>()) {
+        let mut b = base().full.clone();
+        let i = i % b.len();
+        b[i] = byte;
+        let _ = check(&b);
+    }
+}
