@@ -374,6 +374,14 @@ fn spectrum_and_fixed_point_mutations() {
     );
     let unstable = &base().unstable;
     rejected(
+        "a certified spectrum with a refutation",
+        1,
+        "lists a refutation",
+        &mutated(full, |v| {
+            claim(v, 3)["refutation"] = serde_json::json!({"t": 1.0, "char_poly_at_t": null})
+        }),
+    );
+    rejected(
         "refutation inside the disk",
         1,
         "outside the open unit disk",
@@ -435,6 +443,20 @@ fn jacobian_and_controllability_mutations() {
                 .unwrap()
                 .push(e);
         }),
+    );
+    let failed_claim = mutated(full, |v| {
+        claim(v, 2)["status"] = "failed".into();
+        let e = serde_json::json!({"row": 4, "col": 1, "ad": [-1.0, -1.0], "paper": [-1.0, -1.0]});
+        claim(v, 2)["paper_b_a2b_wrong"]
+            .as_array_mut()
+            .unwrap()
+            .push(e);
+    });
+    rejected(
+        "a wrong entry in a failed claim",
+        1,
+        "(4, 1) differs",
+        &failed_claim,
     );
     rejected(
         "κ narrowed",

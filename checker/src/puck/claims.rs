@@ -224,6 +224,18 @@ fn paper_ab(t: &Task) -> ([[I; 4]; 4], [[I; 2]; 4]) {
 /// `jacobians`.
 pub fn jacobians(t: &Task, v: &RawValue) -> Result<Option<String>, String> {
     let c: Jacobians = strict(v)?;
+    let (ap, bp) = paper_ab(t);
+    for d in &c.paper_discrepancies {
+        let (i, j) = (d.row.wrapping_sub(1), d.col.wrapping_sub(1));
+        let pair = match d.matrix.as_str() {
+            "A" if i < 4 && j < 4 => (&t.am[i][j], &ap[i][j]),
+            "B" if i < 4 && j < 2 => (&t.bm[i][j], &bp[i][j]),
+            _ => return Err(format!("discrepancy {}{}{} is not an entry", d.matrix, d.row, d.col)),
+        };
+        let what =
+            format!("the paper's {}{}{} differs from the true entry", d.matrix, d.row, d.col);
+        need(apart(pair.0, pair.1), &what, pair.0, pair.1)?;
+    }
     if c.status == Status::Failed {
         return Ok(Some("failed".into()));
     }
@@ -237,18 +249,6 @@ pub fn jacobians(t: &Task, v: &RawValue) -> Result<Option<String>, String> {
             format!("B{}{}", (e - 16) / 2 + 1, e % 2 + 1)
         };
         need(mine.within(&r), &format!("{at}: D F(w*, u*) ∈ the recorded interval"), mine, &r)?;
-    }
-    let (ap, bp) = paper_ab(t);
-    for d in &c.paper_discrepancies {
-        let (i, j) = (d.row.wrapping_sub(1), d.col.wrapping_sub(1));
-        let pair = match d.matrix.as_str() {
-            "A" if i < 4 && j < 4 => (&t.am[i][j], &ap[i][j]),
-            "B" if i < 4 && j < 2 => (&t.bm[i][j], &bp[i][j]),
-            _ => return Err(format!("discrepancy {}{}{} is not an entry", d.matrix, d.row, d.col)),
-        };
-        let what =
-            format!("the paper's {}{}{} differs from the true entry", d.matrix, d.row, d.col);
-        need(apart(pair.0, pair.1), &what, pair.0, pair.1)?;
     }
     Ok(None)
 }
@@ -323,12 +323,8 @@ pub fn controllability(t: &Task, v: &RawValue, proved: &mut u64) -> Result<Optio
         "minor_columns {:?} is not [0, 1, 4, 5]",
         c.minor_columns
     );
-    if c.status == Status::Failed {
-        return Ok(Some("failed".into()));
-    }
     let cm = m::controllability(&t.am, &t.bm);
     let minor = m::minor(&cm, &MINOR_COLUMNS);
-    need(nonzero(&minor), "det(B, A²B) ≠ 0", &minor, &z())?;
     let (a, x, zd) = (t.a.clone(), t.x.clone(), t.zd.clone());
     let (one, n) = (I::int(1), |k: i64| I::int(k));
     if !c.paper_determinant_consistent {
@@ -369,6 +365,10 @@ pub fn controllability(t: &Task, v: &RawValue, proved: &mut u64) -> Result<Optio
             &paper[i][j],
         )?;
     }
+    if c.status == Status::Failed {
+        return Ok(Some("failed".into()));
+    }
+    need(nonzero(&minor), "det(B, A²B) ≠ 0", &minor, &z())?;
     if let Some(k) = &c.condition_number {
         conditioning(&cm, k).map_err(|e| format!("condition_number: {e}"))?;
     }
@@ -547,6 +547,7 @@ pub fn spectrum(t: &Task, v: &RawValue) -> Result<(Option<String>, Option<Gain>)
         return Ok((Some(format!("failed (refuted: a real eigenvalue beyond {})", r.t)), Some(k)));
     }
     let k = some(&c.k, "k")?;
+    ensure!(c.refutation.is_none(), "a certified claim lists a refutation");
     let (rho, p) = (some(&c.rho_bar, "rho_bar")?, some(&c.p, "p")?);
     ensure!(0.0 < rho && rho < 1.0, "rho_bar {rho:?} is not in (0, 1)");
     ensure!(
