@@ -138,7 +138,10 @@ fn certificates_validate_as_written_and_reordered() {
     assert!(check(&serde_json::to_vec(&v).unwrap()).is_ok(), "compact");
     // The paper's u*: the fixed-point claim fails with a certified refutation, the rest holds.
     let line = check(&b.paper).unwrap().line("paper");
-    assert!(line.contains("fixed-point failed (refuted: f(w*, u*) − w* ≠ 0 in components [1, 3] for the paper u*)"), "{line}");
+    assert!(
+        line.contains("fixed-point failed (refuted: f(w*, u*) − w* ≠ 0 in z, ż for the paper u*)"),
+        "{line}"
+    );
     assert!(line.contains("containment certified"), "{line}");
     let line = check(&b.unstable).unwrap().line("unstable");
     assert!(

@@ -139,9 +139,12 @@ pub fn fixed_point(
         }
         Status::Failed if c.refuted_components.is_empty() => Ok((Some("failed".into()), box_ok)),
         Status::Failed => {
+            let names: Vec<&str> =
+                c.refuted_components.iter().map(|&i| ["x", "z", "ẋ", "ż"][i]).collect();
             let note = format!(
-                "failed (refuted: f(w*, u*) − w* ≠ 0 in components {:?} for the {} u*)",
-                c.refuted_components, c.u_star_formula
+                "failed (refuted: f(w*, u*) − w* ≠ 0 in {} for the {} u*)",
+                names.join(", "),
+                c.u_star_formula
             );
             Ok((Some(note), box_ok))
         }
