@@ -2,6 +2,9 @@
 //! validate (also reformatted and with keys reordered), and every mutation that changes their
 //! meaning is rejected with exit code 1 (rejected) or 2 (malformed), through one helper.
 
+mod common;
+use common::reversed_keys;
+
 use proptest::prelude::*;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
@@ -146,34 +149,6 @@ fn swap_root_children(code: &str) -> String {
     format!("{}{u}{l}", &code[..1])
 }
 
-/// Writes `v` with every object's keys in reverse order and odd whitespace.
-fn reversed_keys(v: &Value, out: &mut String) {
-    match v {
-        Value::Object(m) => {
-            out.push_str("{\n\t");
-            for (i, (k, x)) in m.iter().rev().enumerate() {
-                if i > 0 {
-                    out.push_str(" ,\r\n  ");
-                }
-                out.push_str(&serde_json::to_string(k).unwrap());
-                out.push_str(" :\t");
-                reversed_keys(x, out);
-            }
-            out.push_str("\n}");
-        }
-        Value::Array(a) => {
-            out.push_str("[ ");
-            for (i, x) in a.iter().enumerate() {
-                if i > 0 {
-                    out.push_str(",\n");
-                }
-                reversed_keys(x, out);
-            }
-            out.push_str(" ]");
-        }
-        x => out.push_str(&serde_json::to_string(x).unwrap()),
-    }
-}
 
 #[test]
 fn certificates_validate_as_written() {

@@ -3,6 +3,9 @@
 //! object's keys reordered, they validate; every mutation that changes their meaning is
 //! rejected with exit code 1 (or 2 for the common schema), with a one-line message.
 
+mod common;
+use common::reversed_keys;
+
 use serde_json::Value;
 use std::process::Command;
 use std::sync::OnceLock;
@@ -94,34 +97,6 @@ fn scale(x: &mut Value, f: f64) {
     *x = Value::from(x.as_f64().unwrap() * f);
 }
 
-/// Writes `v` with every object's keys in reverse order and odd whitespace.
-fn reversed_keys(v: &Value, out: &mut String) {
-    match v {
-        Value::Object(m) => {
-            out.push_str("{\n\t");
-            for (i, (k, x)) in m.iter().rev().enumerate() {
-                if i > 0 {
-                    out.push_str(" ,\r\n  ");
-                }
-                out.push_str(&serde_json::to_string(k).unwrap());
-                out.push_str(" :\t");
-                reversed_keys(x, out);
-            }
-            out.push_str("\n}");
-        }
-        Value::Array(a) => {
-            out.push('[');
-            for (i, x) in a.iter().enumerate() {
-                if i > 0 {
-                    out.push_str(", ");
-                }
-                reversed_keys(x, out);
-            }
-            out.push(']');
-        }
-        x => out.push_str(&serde_json::to_string(x).unwrap()),
-    }
-}
 
 #[test]
 fn certificates_validate_as_written_and_reordered() {
