@@ -149,7 +149,6 @@ fn swap_root_children(code: &str) -> String {
     format!("{}{u}{l}", &code[..1])
 }
 
-
 #[test]
 fn certificates_validate_as_written() {
     let b = base();

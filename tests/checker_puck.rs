@@ -97,7 +97,6 @@ fn scale(x: &mut Value, f: f64) {
     *x = Value::from(x.as_f64().unwrap() * f);
 }
 
-
 #[test]
 fn certificates_validate_as_written_and_reordered() {
     let b = base();
