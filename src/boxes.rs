@@ -1,4 +1,4 @@
-//! Closed boxes in the plane, possibly unbounded, and the split rule that defines the children of
+//! Closed boxes, possibly unbounded, and the split rule that defines the children of
 //! a box in a subdivision tree.
 //!
 //! The split rule is part of the certificate format (`proofs/certificate-format.md`): splitting
@@ -13,16 +13,19 @@
 //! geometrically, so a few splits reach any finite bound.
 
 use crate::interval::{iv, I};
-use serde::{Deserialize, Serialize};
 
-/// An axis-aligned closed box [lo0, hi0] × [lo1, hi1] in the extended plane.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Box2 {
+/// An axis-aligned closed box [lo₀, hi₀] × … × [lo_{N−1}, hi_{N−1}] in extended N-space
+/// (N = 2 for the juggler's phase plane, 3 and 4 for the puck's parameter and state boxes).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoxN<const N: usize> {
     /// Lower corner (entries may be −∞).
-    pub lo: [f64; 2],
+    pub lo: [f64; N],
     /// Upper corner (entries may be +∞).
-    pub hi: [f64; 2],
+    pub hi: [f64; N],
 }
+
+/// A box in the plane.
+pub type Box2 = BoxN<2>;
 
 impl Box2 {
     /// The box [lo0, hi0] × [lo1, hi1].
@@ -32,15 +35,17 @@ impl Box2 {
             hi: [hi0, hi1],
         }
     }
+}
 
+impl<const N: usize> BoxN<N> {
     /// Side `d` as an interval.
     pub fn side(&self, d: usize) -> I {
         iv(self.lo[d], self.hi[d])
     }
 
-    /// Both sides as intervals.
-    pub fn sides(&self) -> (I, I) {
-        (self.side(0), self.side(1))
+    /// Every side as an interval.
+    pub fn sides(&self) -> [I; N] {
+        std::array::from_fn(|d| self.side(d))
     }
 
     /// Whether side `d` is unbounded.
@@ -49,13 +54,13 @@ impl Box2 {
     }
 
     /// The point at the centre of a bounded box (or a finite point inside an unbounded one).
-    pub fn centre(&self) -> [f64; 2] {
-        [0, 1].map(|d| split_point(self.lo[d], self.hi[d]).unwrap_or(self.lo[d]))
+    pub fn centre(&self) -> [f64; N] {
+        std::array::from_fn(|d| split_point(self.lo[d], self.hi[d]).unwrap_or(self.lo[d]))
     }
 
     /// The two children of a split along dimension `d`, or `None` if the side is too small to
     /// split (no double lies strictly inside it).
-    pub fn split(&self, d: usize) -> Option<(Box2, Box2)> {
+    pub fn split(&self, d: usize) -> Option<(Self, Self)> {
         let s = split_point(self.lo[d], self.hi[d])?;
         let mut left = *self;
         let mut right = *self;

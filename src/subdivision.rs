@@ -2,15 +2,16 @@
 //! binary tree whose leaves exactly cover the root box (each split is the rule in `boxes`).
 //!
 //! The tree is written in pre-order as one byte per node (`proofs/certificate-format.md`):
-//! `0`/`1` is a split of dimension 0/1 followed by its two subtrees, a lowercase letter is a leaf
-//! and names how the leaf was proved (or `x`/`r` that it was not). Because the split points are
+//! a digit d is a split of dimension d (0/1 in the plane; up to N − 1 for N-dimensional boxes)
+//! followed by its two subtrees, a lowercase letter is a leaf and names how the leaf was proved
+//! (or `x`/`r` that it was not). Because the split points are
 //! derived from the root by the split rule, coverage is evident from the structure alone and the
 //! boxes need not be written out.
 //!
 //! Each level of the tree is decided in parallel (rayon), but the tree depends only on the box
 //! test and the budget, never on scheduling, so the output is the same for any number of threads.
 
-use crate::boxes::Box2;
+use crate::boxes::BoxN;
 use serde::Serialize;
 
 /// Leaf code: the box lies outside the claim's domain.
@@ -66,19 +67,20 @@ pub enum Decision {
     },
 }
 
-/// A per-box decision procedure for one claim, chart and α tile.
-pub trait BoxTest: Sync {
+/// A per-box decision procedure for one claim, chart and α tile. `depth == u32::MAX` asks for a
+/// final decision (a leaf or a failure, no split).
+pub trait BoxTest<const N: usize = 2>: Sync {
     /// Decides `b`, at `depth` splits below the root.
-    fn decide(&self, b: &Box2, depth: u32) -> Decision;
+    fn decide(&self, b: &BoxN<N>, depth: u32) -> Decision;
 }
 
 /// A leaf on which the claim was not proved.
-#[derive(Clone, Debug, Serialize)]
-pub struct FailedLeaf {
+#[derive(Clone, Debug)]
+pub struct FailedLeaf<const N: usize = 2> {
     /// Path from the root: one character per split, `L` (lower child) or `U` (upper child).
     pub path: String,
     /// The box, in chart coordinates.
-    pub bx: Box2,
+    pub bx: BoxN<N>,
     /// Depth of the leaf.
     pub depth: u32,
     /// Why it failed.
@@ -89,7 +91,7 @@ pub struct FailedLeaf {
 
 /// A built subdivision tree.
 #[derive(Clone, Debug, Default)]
-pub struct Tree {
+pub struct Tree<const N: usize = 2> {
     /// Pre-order encoding (module doc).
     pub code: String,
     /// Number of leaves.
@@ -102,17 +104,17 @@ pub struct Tree {
     pub examined: u64,
     /// A sample of them (`KEPT_FAILURES` at most): certified counterexamples first, then the
     /// deepest (smallest) boxes, in tree order.
-    pub failures: Vec<FailedLeaf>,
+    pub failures: Vec<FailedLeaf<N>>,
 }
 
-impl Tree {
+impl<const N: usize> Tree<N> {
     /// Whether every leaf was proved.
     pub fn certified(&self) -> bool {
         self.failed == 0
     }
 
     /// Records a failed leaf, keeping only the most informative `KEPT_FAILURES`.
-    pub fn record_failure(&mut self, f: FailedLeaf) {
+    pub fn record_failure(&mut self, f: FailedLeaf<N>) {
         self.failed += 1;
         self.failures.push(f);
         if self.failures.len() > 2 * KEPT_FAILURES {
@@ -129,8 +131,8 @@ impl Tree {
 
 /// The order in which failed leaves are reported: certified counterexamples first, the largest
 /// violation first; then the deepest (smallest) boxes; then by tree path.
-pub fn report_order(a: &FailedLeaf, b: &FailedLeaf) -> std::cmp::Ordering {
-    let margin = |f: &FailedLeaf| {
+pub fn report_order<const N: usize>(a: &FailedLeaf<N>, b: &FailedLeaf<N>) -> std::cmp::Ordering {
+    let margin = |f: &FailedLeaf<N>| {
         f.witness
             .as_ref()
             .map_or(0.0, |w| w.violation.lhs[0] - w.violation.rhs[1])
@@ -168,8 +170,8 @@ enum Node {
 /// A box waiting for its decision, with its path from the root (bit i set: upper child at
 /// depth i + 1).
 #[derive(Clone, Copy, Debug)]
-struct Pending {
-    bx: Box2,
+struct Pending<const N: usize> {
+    bx: BoxN<N>,
     path: u64,
 }
 
@@ -184,7 +186,7 @@ fn path_string(path: u64, depth: u32) -> String {
 /// Each level is decided in parallel but kept in order, and the budget is applied to whole
 /// levels, so the tree is the same for any number of threads. When splitting a level would
 /// exceed the leaf budget, its undecided boxes become failed leaves instead.
-pub fn build(test: &dyn BoxTest, root: Box2, budget: Budget) -> Tree {
+pub fn build<const N: usize>(test: &dyn BoxTest<N>, root: BoxN<N>, budget: Budget) -> Tree<N> {
     use rayon::prelude::*;
     let max_depth = budget.max_depth.min(64);
     let mut levels: Vec<Vec<Node>> = Vec::new();
@@ -210,14 +212,16 @@ pub fn build(test: &dyn BoxTest, root: Box2, budget: Budget) -> Tree {
         let mut next = Vec::new();
         for (p, d) in current.iter().zip(decisions) {
             let d = match d {
-                Decision::Split(_) if over_budget && tree.failed > 0 => Decision::Fail {
-                    violation: Violation {
-                        inequality: "not examined further: the tile failed elsewhere".into(),
-                        lhs: [p.bx.lo[0], p.bx.hi[0]],
-                        rhs: [p.bx.lo[1], p.bx.hi[1]],
-                    },
-                    witness: None,
-                },
+                Decision::Split(_) if budget.stop_at_first_failure && tree.failed > 0 => {
+                    Decision::Fail {
+                        violation: Violation {
+                            inequality: "not examined further: the tile failed elsewhere".into(),
+                            lhs: [p.bx.lo[0], p.bx.hi[0]],
+                            rhs: [p.bx.lo[1], p.bx.hi[1]],
+                        },
+                        witness: None,
+                    }
+                }
                 Decision::Split(_) if over_budget => test.decide(&p.bx, u32::MAX),
                 d => d,
             };
@@ -280,7 +284,7 @@ pub fn build(test: &dyn BoxTest, root: Box2, budget: Budget) -> Tree {
 }
 
 /// Writes the levels in pre-order into `tree`.
-fn encode(levels: &[Vec<Node>], tree: &mut Tree) {
+fn encode<const N: usize>(levels: &[Vec<Node>], tree: &mut Tree<N>) {
     let mut code = String::new();
     let mut leaves = 0u64;
     let mut max_depth = 0u32;
@@ -293,7 +297,7 @@ fn encode(levels: &[Vec<Node>], tree: &mut Tree) {
                 max_depth = max_depth.max(level as u32);
             }
             Node::Split { dim, child } => {
-                code.push(if dim == 0 { '0' } else { '1' });
+                code.push(char::from(b'0' + dim));
                 stack.push((level + 1, child + 1));
                 stack.push((level + 1, child));
             }
@@ -306,7 +310,7 @@ fn encode(levels: &[Vec<Node>], tree: &mut Tree) {
 
 /// Decodes a tree code back into its leaves (box and leaf code), in pre-order.
 /// Returns `None` if the code is malformed or a split is invalid.
-pub fn leaves(root: Box2, code: &str) -> Option<Vec<(Box2, u8)>> {
+pub fn leaves<const N: usize>(root: BoxN<N>, code: &str) -> Option<Vec<(BoxN<N>, u8)>> {
     let bytes = code.as_bytes();
     let mut out = Vec::new();
     let mut stack = vec![root];
@@ -315,7 +319,7 @@ pub fn leaves(root: Box2, code: &str) -> Option<Vec<(Box2, u8)>> {
         let c = *bytes.get(i)?;
         i += 1;
         match c {
-            b'0' | b'1' => {
+            b'0'..=b'9' if usize::from(c - b'0') < N => {
                 let (l, u) = b.split(usize::from(c - b'0'))?;
                 stack.push(u);
                 stack.push(l);
@@ -330,6 +334,7 @@ pub fn leaves(root: Box2, code: &str) -> Option<Vec<(Box2, u8)>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::boxes::Box2;
 
     /// Proves boxes that avoid the point (0.3, 0.3) by at least their own width.
     struct AvoidPoint;
@@ -377,6 +382,53 @@ mod tests {
             .map(|(b, _)| (b.hi[0] - b.lo[0]) * (b.hi[1] - b.lo[1]))
             .sum();
         assert!((area - 1.0).abs() < 1e-12);
+    }
+
+    /// A three-dimensional test: proves boxes that avoid the origin.
+    struct AwayFromOrigin;
+    impl BoxTest<3> for AwayFromOrigin {
+        fn decide(&self, b: &BoxN<3>, depth: u32) -> Decision {
+            if (0..3).any(|d| b.lo[d] > 0.0 || b.hi[d] < 0.0) || b.lo.iter().all(|&l| l > 0.1) {
+                Decision::Leaf(LEAF_BOUND)
+            } else if depth >= 9 {
+                Decision::Fail {
+                    violation: Violation {
+                        inequality: "box avoids 0".into(),
+                        lhs: [b.lo[0], b.hi[0]],
+                        rhs: [0.0, 0.0],
+                    },
+                    witness: None,
+                }
+            } else {
+                Decision::Split(depth as usize % 3)
+            }
+        }
+    }
+
+    #[test]
+    fn three_dimensional_leaves_cover_the_root_and_failures_are_named() {
+        let root = BoxN {
+            lo: [-1.0, -1.0, -1.0],
+            hi: [1.0, 1.0, 1.0],
+        };
+        let budget = Budget {
+            max_depth: 64,
+            max_leaves: 1 << 20,
+            stop_at_first_failure: false,
+        };
+        let t = build(&AwayFromOrigin, root, budget);
+        assert!(!t.certified());
+        assert!(t.code.contains('2'), "dimension 2 is split");
+        let ls = leaves(root, &t.code).unwrap();
+        assert_eq!(ls.len() as u64, t.leaves);
+        let vol: f64 = ls
+            .iter()
+            .map(|(b, _)| (0..3).map(|d| b.hi[d] - b.lo[d]).product::<f64>())
+            .sum();
+        assert!((vol - 8.0).abs() < 1e-12);
+        assert!(t.failures.iter().all(|f| f.path.len() == 9));
+        assert_eq!(build(&AwayFromOrigin, root, budget).code, t.code);
+        assert!(leaves::<2>(Box2::new(0.0, 1.0, 0.0, 1.0), &t.code).is_none());
     }
 
     #[test]

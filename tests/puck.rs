@@ -104,7 +104,7 @@ fn the_example_is_certified_and_summarized_in_json() {
     let ct = &c["claims"][4];
     let r = ct["r"].as_f64().unwrap();
     let root = impactcert::puck::containment::root(r);
-    let leaves = impactcert::puck::tree::leaves(root, ct["tree"].as_str().unwrap()).unwrap();
+    let leaves = impactcert::subdivision::leaves(root, ct["tree"].as_str().unwrap()).unwrap();
     assert_eq!(leaves.len() as u64, ct["leaves"].as_u64().unwrap());
     assert!(leaves.iter().all(|(_, l)| *l == b'o' || *l == b'c'));
     recheck(&c);
@@ -291,7 +291,8 @@ fn help_explains_units_and_defaults() {
 fn recheck(c: &serde_json::Value) {
     use impactcert::interval::{pt, I};
     use impactcert::puck::containment::{self, Plane, Setup};
-    use impactcert::puck::{controllability, imatrix, jacobian, lyapunov, task, tree};
+    use impactcert::puck::{controllability, imatrix, jacobian, lyapunov, task};
+    use impactcert::subdivision as tree;
     let f = |v: &serde_json::Value| v.as_f64().unwrap();
     let m4 = |v: &serde_json::Value| -> [[f64; 4]; 4] {
         std::array::from_fn(|i| std::array::from_fn(|j| f(&v[i][j])))

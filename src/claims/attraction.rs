@@ -258,7 +258,7 @@ impl Graph {
 
     /// Energy in the chart's best form (flight chart: E = σ + (v − 2)²/2).
     fn energy(chart: Chart, b: &Box2) -> I {
-        let (a, v) = b.sides();
+        let [a, v] = b.sides();
         match chart {
             Chart::Flight => a + (v - crate::interval::TWO).sqr() * crate::interval::HALF,
             _ => {
@@ -273,7 +273,7 @@ impl Graph {
         if crate::interval::certainly_lt(self.k.energy_cap, energy) {
             return Kind::Outside;
         }
-        let (a, v) = b.sides();
+        let [a, v] = b.sides();
         let (h, v) = chart.to_sampled(a, v);
         let r = pt(self.kset.radius);
         // Inner enclosures of 𝒦's ball (box ⊆ ball must hold for the true ball): ρ is a double,
@@ -294,7 +294,7 @@ impl Graph {
 
     /// The sampled image of a transient leaf, after checking that it lies in R ∩ 𝒜.
     fn image(&self, chart: Chart, b: &Box2) -> Result<(I, I), Violation> {
-        let (a, v) = b.sides();
+        let [a, v] = b.sides();
         let alpha = self.k.alpha;
         let (h1, v1) = chart.image(a, v, alpha).ok_or_else(|| Violation {
             inequality: "a chart with a branch of f̄".into(),
@@ -548,7 +548,7 @@ impl Graph {
             .filter(|&&i| {
                 let (ci, n) = transient[i];
                 let chart = self.covers[ci].chart;
-                let (a, v) = self.covers[ci].nodes[n as usize].bx().sides();
+                let [a, v] = self.covers[ci].nodes[n as usize].bx().sides();
                 let width = |(h, v): (I, I)| crate::interval::width(h) + crate::interval::width(v);
                 match (
                     chart.image(a, v, self.k.alpha),

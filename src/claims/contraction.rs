@@ -153,7 +153,7 @@ struct ContractionTest {
 impl ContractionTest {
     /// The offsets z = b̄ − e1(α) of the box's points that lie in 𝒦(α), for some α of the tile.
     fn offsets(&self, b: &Box2) -> (I, I) {
-        let (h, v) = b.sides();
+        let [h, v] = b.sides();
         let r = pt(self.kset.radius);
         let ball_h = iv(-1.0, 1.0) * r;
         let ball_v = iv(-1.0, 1.0) * (r / pt(self.kset.weight));
@@ -171,7 +171,7 @@ impl BoxTest for ContractionTest {
             return Decision::Leaf(LEAF_OUTSIDE);
         }
         let a = self.k.alpha;
-        let (h, v) = b.sides();
+        let [h, v] = b.sides();
         let guard = model::impact_guard(h, v);
         let energy = model::energy(h, v);
         // f̄1(b̄) − e1 = M z with M = −α A_T, and β̄' = −2α g(b̄) ≥ 0 on β1.

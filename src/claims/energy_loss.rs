@@ -197,7 +197,7 @@ impl EnergyLossTest {
 
 impl BoxTest for EnergyLossTest {
     fn decide(&self, b: &Box2, depth: u32) -> Decision {
-        let (tau, v) = b.sides();
+        let [tau, v] = b.sides();
         let h = model::height_from_collision_time(tau, v);
         let e = model::energy(h, v);
         if certainly_le(e, self.k.energy_cap) {

@@ -130,7 +130,7 @@ impl InvarianceTest {
     }
 
     fn decide_impact(&self, b: &Box2, depth: u32) -> Decision {
-        let (tau, v) = b.sides();
+        let [tau, v] = b.sides();
         let a = self.k.alpha;
         let h = model::height_from_collision_time(tau, v);
         if certainly_lt(self.k.energy_cap, model::energy(h, v)) {

@@ -79,7 +79,7 @@ fn krawczyk(k: u32, x: Box2, m: [f64; 2], y: [[f64; 2]; 2], alpha: I) -> Box2 {
     let r = [mh - ph, mv - pv];
     let j = jacobian_of_residual(k, alpha);
     let yi = y.map(|row| row.map(pt));
-    let (xh, xv) = x.sides();
+    let [xh, xv] = x.sides();
     let d = [xh - mh, xv - mv];
     let mut out = [ZERO; 2];
     for i in 0..2 {
@@ -155,7 +155,7 @@ pub fn certify(k: u32, tile: AlphaTile) -> Option<PeriodicOrbit> {
     }
     let (verified, x) = found?;
     let cap = model::energy_cap(alpha);
-    let (xh, xv) = x.sides();
+    let [xh, xv] = x.sides();
     let in_beta1 = certainly_nonneg(xh) && certainly_lt(model::impact_guard(xh, xv), ZERO);
     if !(in_beta1 && certainly_le(model::energy(xh, xv), cap)) {
         return None;

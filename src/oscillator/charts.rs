@@ -121,7 +121,7 @@ impl Chart {
 
     /// The sampled-coordinate enclosure of a chart box, as a box.
     pub fn box_to_sampled(self, b: &Box2) -> Box2 {
-        let (a, v) = b.sides();
+        let [a, v] = b.sides();
         let (h, v) = self.to_sampled(a, v);
         Box2::new(h.inf(), h.sup(), v.inf(), v.sup())
     }

@@ -12,8 +12,8 @@ use super::poles::{self, PlaceError};
 use super::radius::{self, Search};
 use super::simulate::{Failure, Loop};
 use super::task::{self, ParamBox, Task, UStar};
-use super::tree::TreeN;
 use crate::interval::{pt, I};
+use crate::subdivision::Tree;
 use nalgebra::{Matrix4, Matrix4x2};
 
 /// What to compute.
@@ -68,7 +68,7 @@ pub struct Controllability {
     /// κ(C) enclosure.
     pub conditioning: Option<Conditioning>,
     /// The cover of the parameter box (scaled coordinates (α, x̃)), if one was asked for.
-    pub over_box: Option<(ParamBox, TreeN<2>)>,
+    pub over_box: Option<(ParamBox, Tree<2>)>,
 }
 
 impl Controllability {

@@ -8,7 +8,7 @@ use super::analysis::Analysis;
 use super::containment;
 use super::controllability::MINOR_COLUMNS;
 use super::radius::RadiusFailure;
-use super::tree::BoxN;
+use crate::boxes::BoxN;
 use crate::certificate::{ExtF64, FORMAT_VERSION};
 use crate::interval::I;
 use crate::subdivision::Violation;
@@ -100,8 +100,8 @@ pub fn document(a: &Analysis, display_gravity: f64) -> Value {
             "leaves": tr.leaves,
             "max_depth": tr.max_depth,
             "tree": tr.code,
-            "failed_leaves": tr.failures.len(),
-            "counterexamples": tr.failures.iter().rev().take(16).map(|f| json!({
+            "failed_leaves": tr.failed,
+            "counterexamples": tr.failures.iter().take(16).map(|f| json!({
                 "path": f.path, "box": boxj(&f.bx), "violation": violation(&f.violation)
             })).collect::<Vec<_>>(),
         })

@@ -491,7 +491,7 @@ pub fn text(r: &Request, a: &Analysis, doc: &serde_json::Value) -> String {
             "; parameter box α ∈ [{}, {}], x* ∈ [{}, {}], h ∈ [{}, {}]: {} ({} leaves{})",
             p.lo[0], p.hi[0], p.lo[1], p.hi[1], p.lo[2], p.hi[2],
             status(tr.certified()), tr.leaves,
-            if tr.certified() { String::new() } else { format!(", {} failed", tr.failures.len()) }
+            if tr.certified() { String::new() } else { format!(", {} failed", tr.failed) }
         ))
     );
     match &a.spectrum {

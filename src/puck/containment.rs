@@ -25,9 +25,10 @@
 use super::dual::Dual;
 use super::imatrix::{self, cholesky_pd, IMat};
 use super::model;
-use super::tree::{self, BoxN, Decision, Test, TreeN};
+use crate::boxes::BoxN;
 use crate::interval::{pt, I, ZERO};
 use crate::subdivision::Violation;
+use crate::subdivision::{self, BoxTest, Budget, Decision, Tree};
 
 /// The juggling plane, a rectangle [x_lo, x_hi] × [z_lo, z_hi] (normalized units).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -219,7 +220,7 @@ pub fn contraction_matrix(g: &IMat<4, 4>, lambda: f64) -> IMat<4, 4> {
     })
 }
 
-impl Test<4> for Setup {
+impl BoxTest<4> for Setup {
     fn decide(&self, b: &BoxN<4>, depth: u32) -> Decision {
         let eta = b.sides();
         let q = norm2(&eta);
@@ -228,7 +229,10 @@ impl Test<4> for Setup {
         }
         match check_box(self, &from_eta(&self.l, &eta)) {
             None => Decision::Leaf(LEAF_CONTRACT),
-            Some(v) if depth >= self.max_depth => Decision::Fail(v),
+            Some(v) if depth >= self.max_depth => Decision::Fail {
+                violation: v,
+                witness: None,
+            },
             Some(_) => {
                 let rel = |d: usize| b.hi[d] - b.lo[d];
                 let d = (0..4)
@@ -279,7 +283,7 @@ pub struct RadiusProof {
     /// The radius.
     pub r: f64,
     /// The cover (None if a set-level condition failed first).
-    pub tree: Option<TreeN<4>>,
+    pub tree: Option<Tree<4>>,
     /// Set-level failures.
     pub set_failures: Vec<Violation>,
 }
@@ -302,9 +306,14 @@ pub fn root(r: f64) -> BoxN<4> {
 /// Proves the claim for radius `s.r`, under a leaf budget.
 pub fn prove_radius(s: &Setup, max_leaves: u64) -> RadiusProof {
     let set_failures = check_set(s);
-    let tree = set_failures
-        .is_empty()
-        .then(|| tree::build(s, root(s.r), s.max_depth, max_leaves));
+    let tree = set_failures.is_empty().then(|| {
+        let budget = Budget {
+            max_depth: s.max_depth,
+            max_leaves,
+            stop_at_first_failure: false,
+        };
+        subdivision::build(s, root(s.r), budget)
+    });
     RadiusProof {
         r: s.r,
         tree,

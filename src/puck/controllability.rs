@@ -16,10 +16,11 @@ use super::dual::Dual;
 use super::imatrix::{self, cholesky_pd, IMat};
 use super::jacobian::{scaled_abscissa, scaled_jacobians};
 use super::task::{zdot_star, ParamBox};
-use super::tree::{self, BoxN, Decision, Test, TreeN};
+use crate::boxes::BoxN;
 use crate::interval::{pt, I, ZERO};
 use crate::real::Real;
 use crate::subdivision::Violation;
+use crate::subdivision::{self, BoxTest, Budget, Decision, Tree};
 
 /// The controllability matrix C = [B, AB, A²B, A³B] (4 × 8), over any scalar.
 pub fn controllability_matrix<T: Real>(a: &[[T; 4]; 4], b: &[[T; 2]; 4]) -> [[T; 8]; 4] {
@@ -92,18 +93,21 @@ pub struct MinorTest {
     pub max_depth: u32,
 }
 
-impl Test<2> for MinorTest {
+impl BoxTest<2> for MinorTest {
     fn decide(&self, b: &BoxN<2>, depth: u32) -> Decision {
         let m = scaled_minor_enclosure(b);
         if !m.is_empty() && !m.contains(0.0) {
             return Decision::Leaf(LEAF_NONZERO);
         }
         if depth >= self.max_depth {
-            return Decision::Fail(Violation {
-                inequality: "det(B, A²B) ≠ 0".into(),
-                lhs: [m.inf(), m.sup()],
-                rhs: [0.0, 0.0],
-            });
+            return Decision::Fail {
+                violation: Violation {
+                    inequality: "det(B, A²B) ≠ 0".into(),
+                    lhs: [m.inf(), m.sup()],
+                    rhs: [0.0, 0.0],
+                },
+                witness: None,
+            };
         }
         // Split the side that is widest relative to its own magnitude (α and x̃ are positive
         // in a valid box), so the split is scale-free.
@@ -112,11 +116,14 @@ impl Test<2> for MinorTest {
         if b.hi[d] > b.lo[d] {
             Decision::Split(d)
         } else {
-            Decision::Fail(Violation {
-                inequality: "det(B, A²B) ≠ 0".into(),
-                lhs: [m.inf(), m.sup()],
-                rhs: [0.0, 0.0],
-            })
+            Decision::Fail {
+                violation: Violation {
+                    inequality: "det(B, A²B) ≠ 0".into(),
+                    lhs: [m.inf(), m.sup()],
+                    rhs: [0.0, 0.0],
+                },
+                witness: None,
+            }
         }
     }
 }
@@ -146,13 +153,13 @@ pub fn scaled_root(p: &ParamBox) -> BoxN<2> {
 }
 
 /// Proves det(B, A²B) ≠ 0 for every parameter of `p`, on the scaled box (α, x̃).
-pub fn prove_over_box(p: &ParamBox, max_depth: u32, max_leaves: u64) -> TreeN<2> {
-    tree::build(
-        &MinorTest { max_depth },
-        scaled_root(p),
+pub fn prove_over_box(p: &ParamBox, max_depth: u32, max_leaves: u64) -> Tree<2> {
+    let budget = Budget {
         max_depth,
         max_leaves,
-    )
+        stop_at_first_failure: false,
+    };
+    subdivision::build(&MinorTest { max_depth }, scaled_root(p), budget)
 }
 
 /// A certified enclosure of κ(C) and of σ_max, σ_min.

@@ -36,4 +36,3 @@ pub mod radius;
 pub mod simulate;
 pub mod sweep;
 pub mod task;
-pub mod tree;

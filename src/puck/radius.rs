@@ -25,7 +25,7 @@ pub enum RadiusFailure {
         /// Number of failed leaves.
         failed_leaves: usize,
         /// The first failed boxes (η coordinates) with their violations, at most 16.
-        boxes: Vec<(crate::puck::tree::BoxN<4>, crate::subdivision::Violation)>,
+        boxes: Vec<(crate::boxes::BoxN<4>, crate::subdivision::Violation)>,
     },
 }
 
@@ -175,11 +175,10 @@ pub fn attempt(
                     .and_then(|t| t.failures.first().map(|f| f.violation.inequality.clone()))
             })
             .unwrap_or_default();
-        let failed_leaves = proof.tree.as_ref().map_or(0, |t| t.failures.len());
+        let failed_leaves = proof.tree.as_ref().map_or(0, |t| t.failed as usize);
         let boxes = proof.tree.as_ref().map_or_else(Vec::new, |t| {
             t.failures
                 .iter()
-                .rev()
                 .take(16)
                 .map(|f| (f.bx, f.violation.clone()))
                 .collect()
