@@ -146,13 +146,7 @@ pub fn text(reference: &[RangeBench], near_third: &[RangeBench], threads: usize)
 
 /// Runs `bench`.
 pub fn run(args: &BenchArgs) -> Result<i32, Error> {
-    if args.jobs == Some(0) {
-        return Err(Error::input("--jobs must be at least 1"));
-    }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.jobs.unwrap_or(0))
-        .build()
-        .map_err(|e| Error::input(format!("--jobs: {e}")))?;
+    let pool = crate::cli::thread_pool(args.jobs)?;
     let threads = pool.current_num_threads();
     let (reference, near_third) = pool.install(|| measure(args.repeat));
     match args.format {

@@ -59,6 +59,18 @@ pub enum Command {
     Puck(crate::puck::cli::PuckArgs),
 }
 
+/// The thread pool of a command: `jobs` workers (default: all cores). `Some(0)` is an input
+/// error, so that every command rejects it with the same one line.
+pub fn thread_pool(jobs: Option<usize>) -> Result<rayon::ThreadPool, crate::error::Error> {
+    if jobs == Some(0) {
+        return Err(crate::error::Error::input("--jobs must be at least 1"));
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.unwrap_or(0))
+        .build()
+        .map_err(|e| crate::error::Error::input(format!("--jobs: {e}")))
+}
+
 /// Output format of a command's summary on stdout.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Format {

@@ -78,9 +78,6 @@ pub fn parse_request(args: &VerifyArgs) -> Result<Request, Error> {
             args.min_alpha_width
         )));
     }
-    if args.jobs == Some(0) {
-        return Err(Error::input("--jobs must be at least 1"));
-    }
     let out = (!args.no_certificate).then(|| {
         let mut name = format!("oscillator_{}_{}", range.lo, range.hi);
         if claims.len() != ClaimName::ALL.len() {
@@ -303,10 +300,7 @@ fn energy_loss_consequences(req: &Request) -> serde_json::Value {
 /// Runs `verify`: returns the exit code (0 certified, 1 some claim failed).
 pub fn run(args: &VerifyArgs) -> Result<i32, Error> {
     let req = parse_request(args)?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.jobs.unwrap_or(0))
-        .build()
-        .map_err(|e| Error::input(format!("--jobs: {e}")))?;
+    let pool = crate::cli::thread_pool(args.jobs)?;
     let progress = Progress::new(req.range.width(), req.claims.len(), "impactcert verify");
     let outcomes = pool.install(|| prove(&req, &progress));
     progress.finish();

@@ -312,9 +312,6 @@ pub fn parse_request(a: &PuckArgs) -> Result<Request, Error> {
     if a.max_boxes == 0 {
         return Err(Error::input("--max-boxes must be at least 1"));
     }
-    if a.jobs == Some(0) {
-        return Err(Error::input("--jobs must be at least 1"));
-    }
     let param_box = if a.alpha_range.is_some() || a.x_range.is_some() || a.apex_range.is_some() {
         let ar = a
             .alpha_range
@@ -637,10 +634,7 @@ pub fn run(args: &PuckArgs) -> Result<i32, Error> {
             check_alpha("--sweep-alphas", a)?;
         }
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.jobs.unwrap_or(0))
-        .build()
-        .map_err(|e| Error::input(format!("--jobs: {e}")))?;
+    let pool = crate::cli::thread_pool(args.jobs)?;
     if let Some((ratios, alphas)) = sweep {
         return pool.install(|| super::sweep::run(&req, &ratios, &alphas, &args.out, args.format));
     }
