@@ -150,7 +150,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, Error> {
     let threads = pool.current_num_threads();
     let (reference, near_third) = pool.install(|| measure(args.repeat));
     match args.format {
-        Format::Text => print!("{}", text(&reference, &near_third, threads)),
+        Format::Text => crate::cli::emit(&text(&reference, &near_third, threads)),
         Format::Json => {
             let doc = json!({
                 "threads": threads,
@@ -158,7 +158,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, Error> {
                 "reference": reference,
                 "attraction_near_one_third": near_third,
             });
-            println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
+            crate::cli::emit(&(serde_json::to_string_pretty(&doc).unwrap_or_default() + "\n"));
         }
     }
     Ok(0)

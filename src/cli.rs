@@ -59,6 +59,13 @@ pub enum Command {
     Puck(crate::puck::cli::PuckArgs),
 }
 
+/// Writes a report to stdout; a closed pipe (e.g. `| head`) is not an error and never a panic.
+pub fn emit(s: &str) {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    let _ = out.write_all(s.as_bytes()).and_then(|()| out.flush());
+}
+
 /// The thread pool of a command: `jobs` workers (default: all cores). `Some(0)` is an input
 /// error, so that every command rejects it with the same one line.
 pub fn thread_pool(jobs: Option<usize>) -> Result<rayon::ThreadPool, crate::error::Error> {

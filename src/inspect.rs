@@ -685,10 +685,10 @@ pub fn run(args: &InspectArgs) -> Result<i32, Error> {
         eprintln!("impactcert: picture written to {}", path.display());
     }
     match args.format {
-        Format::Text => print!("{}", text(&cert, sel)),
+        Format::Text => crate::cli::emit(&text(&cert, sel)),
         Format::Json => {
             let doc = json_report(&cert, sel, args.plot.as_deref());
-            println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
+            crate::cli::emit(&(serde_json::to_string_pretty(&doc).unwrap_or_default() + "\n"));
         }
     }
     let ok = cert.claims.iter().all(|c| c.status == Status::Certified);

@@ -316,8 +316,8 @@ pub fn run(args: &VerifyArgs) -> Result<i32, Error> {
     }
     let all = outcomes.iter().all(|o| o.run.certified());
     match args.format {
-        Format::Text => print!("{}", crate::report::text(&req, &outcomes)),
-        Format::Json => println!("{}", crate::report::json(&req, &outcomes)),
+        Format::Text => crate::cli::emit(&crate::report::text(&req, &outcomes)),
+        Format::Json => crate::cli::emit(&(crate::report::json(&req, &outcomes) + "\n")),
     }
     Ok(if all { 0 } else { 1 })
 }

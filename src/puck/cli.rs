@@ -596,13 +596,6 @@ pub fn summary(r: &Request, a: &Analysis, doc: &serde_json::Value) -> serde_json
     })
 }
 
-/// Writes the report to stdout; a closed pipe (e.g. `| head`) is not an error and never a panic.
-pub fn emit(s: &str) {
-    use std::io::Write as _;
-    let mut out = std::io::stdout().lock();
-    let _ = out.write_all(s.as_bytes()).and_then(|()| out.flush());
-}
-
 fn write_file(path: &std::path::Path, bytes: &[u8]) -> Result<(), Error> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|source| Error::Io {
@@ -651,8 +644,8 @@ pub fn run(args: &PuckArgs) -> Result<i32, Error> {
         write_file(p, &super::certificate::to_bytes(&doc))?;
     }
     match args.format {
-        Format::Text => emit(&text(&req, &a, &doc)),
-        Format::Json => emit(
+        Format::Text => crate::cli::emit(&text(&req, &a, &doc)),
+        Format::Json => crate::cli::emit(
             &(serde_json::to_string_pretty(&summary(&req, &a, &doc)).unwrap_or_default() + "\n"),
         ),
     }

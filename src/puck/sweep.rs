@@ -358,7 +358,7 @@ pub fn run(
             for p in &paths {
                 text.push_str(&format!("wrote {}\n", p.display()));
             }
-            super::cli::emit(&text);
+            crate::cli::emit(&text);
         }
         Format::Json => {
             let doc = json!({
@@ -369,7 +369,7 @@ pub fn run(
                 })).collect::<Vec<_>>(),
                 "files": paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
             });
-            super::cli::emit(&(serde_json::to_string_pretty(&doc).unwrap_or_default() + "\n"));
+            crate::cli::emit(&(serde_json::to_string_pretty(&doc).unwrap_or_default() + "\n"));
         }
     }
     Ok(0)
