@@ -115,6 +115,30 @@ pub struct ViolationRecord {
     pub rhs: [ExtF64; 2],
 }
 
+/// How a box that was never tested is described to the user.
+pub const NOT_EXAMINED_TEXT: &str =
+    "not examined further (the run stopped at the tile's first failure)";
+
+impl ViolationRecord {
+    /// Whether this records a box that was never tested (`subdivision::NOT_EXAMINED`).
+    pub fn not_examined(&self) -> bool {
+        self.inequality == crate::subdivision::NOT_EXAMINED
+    }
+
+    /// "INEQUALITY fails: lhs ∈ […], rhs ∈ […]" with `digits` decimals, or, for a box that was
+    /// never tested (`subdivision::NOT_EXAMINED`), "not examined further (…)".
+    pub fn describe(&self, digits: usize) -> String {
+        if self.not_examined() {
+            return NOT_EXAMINED_TEXT.into();
+        }
+        let [l0, l1, r0, r1] = [self.lhs[0].0, self.lhs[1].0, self.rhs[0].0, self.rhs[1].0];
+        format!(
+            "{} fails: lhs ∈ [{l0:.digits$}, {l1:.digits$}], rhs ∈ [{r0:.digits$}, {r1:.digits$}]",
+            self.inequality
+        )
+    }
+}
+
 /// A certified counterexample point.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct WitnessRecord {

@@ -123,7 +123,8 @@ pub struct VerifyArgs {
 
     /// Bound B(α) for energy-loss: `supremum` (the true ΔE_sup(α), default), `paper` (the
     /// value printed in the paper's appendix A.3, which is wrong), or a number in the display
-    /// units (energy per unit mass), checked as ΔE ≤ VALUE.
+    /// units (energy per unit mass, negative: a loss), checked as ΔE ≤ VALUE. A tile is
+    /// certified only if B(α) < 0 on all of it (the paper's bound is 0 at α = 0).
     #[arg(
         long,
         value_name = "VALUE",

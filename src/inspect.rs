@@ -350,16 +350,13 @@ fn describe(n: usize, cx: &Counterexample, u: &Units) -> String {
         }
     }
     let v = &cx.violation;
-    let _ = writeln!(
-        s,
-        "      violated: {}: lhs ∈ [{:.9}, {:.9}], rhs ∈ [{:.9}, {:.9}] (sup lhs − inf rhs = {:.3e})",
-        v.inequality,
-        v.lhs[0].0,
-        v.lhs[1].0,
-        v.rhs[0].0,
-        v.rhs[1].0,
-        v.lhs[1].0 - v.rhs[0].0
-    );
+    let margin = v.lhs[1].0 - v.rhs[0].0;
+    let margin = if margin.is_nan() {
+        String::new()
+    } else {
+        format!(" (sup lhs − inf rhs = {margin:.3e})")
+    };
+    let _ = writeln!(s, "      violated: {}{margin}", v.describe(9));
     if let Some(w) = &cx.witness {
         let wv = &w.violation;
         let _ = writeln!(
@@ -404,11 +401,7 @@ fn failed_tiles(c: &ClaimRecord, selected: Option<usize>, u: &Units) -> String {
             t.counterexamples.len()
         );
         for f in &t.tile_failures {
-            let _ = writeln!(
-                s,
-                "    tile inequality {} fails: lhs ∈ [{:.9}, {:.9}], rhs ∈ [{:.9}, {:.9}]",
-                f.inequality, f.lhs[0].0, f.lhs[1].0, f.rhs[0].0, f.rhs[1].0
-            );
+            let _ = writeln!(s, "    tile inequality {}", f.describe(9));
         }
         if let Some(orbit) = plot::tile_orbit(t) {
             let states: Vec<String> = orbit

@@ -286,16 +286,9 @@ fn subtitle(t: &TileRecord) -> String {
         format!("{boxes} {plural} (chart {})", charts.join(", "))
     };
     if let Some(cx) = t.counterexamples.first() {
-        let v = &cx.violation;
         format!(
-            "{} fails: lhs ∈ [{:.9}, {:.9}], rhs ∈ [{:.9}, {:.9}] (sup lhs − inf rhs = {:.2e}); \
-             {} unproved of {cover}",
-            v.inequality,
-            v.lhs[0].0,
-            v.lhs[1].0,
-            v.rhs[0].0,
-            v.rhs[1].0,
-            v.lhs[1].0 - v.rhs[0].0,
+            "{}; {} unproved of {cover}",
+            cx.violation.describe(9),
             t.failed_leaves
         )
     } else if let Some(f) = t.tile_failures.first() {

@@ -172,13 +172,20 @@ pub fn text(req: &Request, outcomes: &[ClaimOutcome]) -> String {
             let b = display_box(&c.box_sampled, u);
             let _ = writeln!(
                 s,
-                "  {}, β̄ ∈ {}, β̄̇ ∈ {}: {} fails: lhs ∈ {}, rhs ∈ {}{}",
+                "  {}, β̄ ∈ {}, β̄̇ ∈ {}: {}{}",
                 fmt_alpha(&c.alpha),
                 fmt_iv(b[0], 1.0),
                 fmt_iv(b[1], 1.0),
-                c.violation.inequality,
-                fmt_pair(&c.violation.lhs, 1.0),
-                fmt_pair(&c.violation.rhs, 1.0),
+                if c.violation.not_examined() {
+                    crate::certificate::NOT_EXAMINED_TEXT.to_string()
+                } else {
+                    format!(
+                        "{} fails: lhs ∈ {}, rhs ∈ {}",
+                        c.violation.inequality,
+                        fmt_pair(&c.violation.lhs, 1.0),
+                        fmt_pair(&c.violation.rhs, 1.0)
+                    )
+                },
                 match &c.witness {
                     Some(w) => format!(
                         " — refuted at α = {}, (β̄, β̄̇) ∈ {} × {} ({} is {} vs {})",

@@ -129,8 +129,21 @@ impl<const N: usize> Tree<N> {
     }
 }
 
+/// The inequality of a failed leaf that was never tested: once a tree has a failed leaf and the
+/// run stops at the first failure, the boxes still waiting are recorded under this name, with
+/// undefined (NaN, `null` in JSON) sides.
+pub const NOT_EXAMINED: &str = "not examined further: the tile failed elsewhere";
+
+impl Violation {
+    /// Whether this records a box that was never tested (`NOT_EXAMINED`).
+    pub fn not_examined(&self) -> bool {
+        self.inequality == NOT_EXAMINED
+    }
+}
+
 /// The order in which failed leaves are reported: certified counterexamples first, the largest
-/// violation first; then the deepest (smallest) boxes; then by tree path.
+/// violation first; then boxes where the inequality failed before boxes never examined; then
+/// the deepest (smallest) boxes; then by tree path.
 pub fn report_order<const N: usize>(a: &FailedLeaf<N>, b: &FailedLeaf<N>) -> std::cmp::Ordering {
     let margin = |f: &FailedLeaf<N>| {
         f.witness
@@ -141,6 +154,7 @@ pub fn report_order<const N: usize>(a: &FailedLeaf<N>, b: &FailedLeaf<N>) -> std
         .is_none()
         .cmp(&b.witness.is_none())
         .then(margin(b).total_cmp(&margin(a)))
+        .then(a.violation.not_examined().cmp(&b.violation.not_examined()))
         .then(b.depth.cmp(&a.depth))
         .then(a.path.cmp(&b.path))
 }
@@ -215,9 +229,9 @@ pub fn build<const N: usize>(test: &dyn BoxTest<N>, root: BoxN<N>, budget: Budge
                 Decision::Split(_) if budget.stop_at_first_failure && tree.failed > 0 => {
                     Decision::Fail {
                         violation: Violation {
-                            inequality: "not examined further: the tile failed elsewhere".into(),
-                            lhs: [p.bx.lo[0], p.bx.hi[0]],
-                            rhs: [p.bx.lo[1], p.bx.hi[1]],
+                            inequality: NOT_EXAMINED.into(),
+                            lhs: [f64::NAN; 2],
+                            rhs: [f64::NAN; 2],
                         },
                         witness: None,
                     }

@@ -53,9 +53,9 @@ pub fn parse_request(args: &VerifyArgs) -> Result<Request, Error> {
                     "--energy-loss-bound: expected supremum, paper or a number, got '{s}'"
                 ))
             })?;
-            if !x.is_finite() {
+            if !(x.is_finite() && x < 0.0) {
                 return Err(Error::input(format!(
-                    "--energy-loss-bound: the bound must be finite, got {s}"
+                    "--energy-loss-bound: the bound must be a finite negative energy change (a loss), got {s}"
                 )));
             }
             EnergyLossBound::Value(x / units.energy())

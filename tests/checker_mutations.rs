@@ -141,6 +141,14 @@ fn subtree_len(code: &[u8], i: usize) -> usize {
     j - i
 }
 
+/// The index in a pre-order tree code of the node at `path` (`L`/`U` per level).
+fn node_at(code: &[u8], path: &str) -> usize {
+    path.bytes().fold(0, |i, step| match step {
+        b'L' => i + 1,
+        _ => i + 1 + subtree_len(code, i + 1),
+    })
+}
+
 /// The code with the two children of its root swapped.
 fn swap_root_children(code: &str) -> String {
     let b = code.as_bytes();
@@ -348,6 +356,18 @@ fn stronger_bounds() {
         claim(v, "energy-loss")["settings"] = json!({"bound": {"kind": "paper"}})
     });
     rejected("paper bound", 1, "fails", &m);
+    for not_a_loss in [0.0, 1e300] {
+        let m = mutated(full, |v| {
+            claim(v, "energy-loss")["settings"] =
+                json!({"bound": {"kind": "value", "value": not_a_loss}})
+        });
+        rejected("a bound that is no loss", 1, "B(α) < 0", &m);
+    }
+    let weaker = mutated(full, |v| {
+        claim(v, "energy-loss")["settings"] = json!({"bound": {"kind": "value", "value": -0.1}})
+    });
+    let s = impactcheck::check_bytes(&weaker).expect("a weaker negative bound is still true");
+    assert_eq!(s.claims[0].name, "energy-loss (ΔE ≤ -0.1)");
     let m = mutated(full, |v| {
         claim(v, "contraction")["tiles"][0]["parameters"]["lambda"] = json!(0.2)
     });
@@ -431,6 +451,113 @@ fn witnesses_must_violate() {
         "not in the box and tile",
         &edit(|w| w["alpha"] = json!(0.9)),
     );
+}
+
+#[test]
+fn counterexamples_must_be_unproved_leaves_of_their_tile() {
+    let paper = &base().paper;
+    let edit = |f: fn(&mut Value)| {
+        mutated(paper, move |v| {
+            let tiles = claim(v, "energy-loss")["tiles"].as_array_mut().unwrap();
+            let t = tiles.iter_mut().find(|t| t["status"] == "failed").unwrap();
+            f(&mut t["counterexamples"][0]);
+        })
+    };
+    rejected(
+        "another path",
+        1,
+        "is not a",
+        &edit(|c| c["path"] = json!("L")),
+    );
+    rejected(
+        "a shifted box",
+        1,
+        "is not a",
+        &edit(|c| c["box_chart"][0][1] = json!(c["box_chart"][0][1].as_f64().unwrap() + 0.5)),
+    );
+    rejected(
+        "a refuted leaf listed without its witness",
+        1,
+        "is not a",
+        &edit(|c| c["witness"] = Value::Null),
+    );
+}
+
+#[test]
+fn witnesses_only_where_the_claim_has_a_witness_rule() {
+    let b = base();
+    let paper = value(&b.paper);
+    let tiles = paper["claims"][0]["tiles"].as_array().unwrap();
+    let ce = tiles
+        .iter()
+        .flat_map(|t| t["counterexamples"].as_array().unwrap());
+    let template = ce
+        .map(|c| c["witness"].clone())
+        .find(|w| !w.is_null())
+        .unwrap();
+    let m = mutated(&b.mixed, |v| {
+        let tiles = claim(v, "attraction")["tiles"].as_array_mut().unwrap();
+        let t = tiles
+            .iter_mut()
+            .find(|t| {
+                t["counterexamples"]
+                    .as_array()
+                    .is_some_and(|c| !c.is_empty())
+            })
+            .expect("a failed attraction tile with counterexample boxes");
+        let alpha = t["alpha"][0].clone();
+        // Make the listed leaf a refuted one, so that only the claim's witness rule can object.
+        let (chart, path) = {
+            let c = &t["counterexamples"][0];
+            (c["chart"].clone(), c["path"].as_str().unwrap().to_string())
+        };
+        let covers = t["covers"].as_array_mut().unwrap();
+        let cover = covers.iter_mut().find(|c| c["chart"] == chart).unwrap();
+        let mut code = cover["tree"].as_str().unwrap().as_bytes().to_vec();
+        let i = node_at(&code, &path);
+        assert_eq!(code[i], b'x', "the listed box is an unproved leaf");
+        code[i] = b'r';
+        cover["tree"] = json!(String::from_utf8(code).unwrap());
+        let c = &mut t["counterexamples"][0];
+        let inside = |side: &Value| {
+            let (lo, hi) = (side[0].as_f64(), side[1].as_f64());
+            match (lo, hi) {
+                (Some(lo), Some(hi)) => 0.5 * (lo + hi),
+                (Some(x), None) | (None, Some(x)) => x,
+                (None, None) => 0.0,
+            }
+        };
+        let point = json!([inside(&c["box_chart"][0]), inside(&c["box_chart"][1])]);
+        let mut w = template.clone();
+        w["point"] = point;
+        w["alpha"] = alpha;
+        c["witness"] = w;
+    });
+    rejected("a witness in an attraction tile", 1, "no witnesses", &m);
+}
+
+#[test]
+fn duplicate_keys_inside_settings_and_parameters() {
+    let b = base();
+    let compact = serde_json::to_string(&value(&b.point)).unwrap();
+    let cases = [
+        ("\"lambda\":", "\"lambda\":0.1,"),
+        (
+            "\"bound\":{\"kind\":\"supremum\"}",
+            "\"bound\":{\"kind\":\"value\",\"value\":-100.0},",
+        ),
+    ];
+    for (key, earlier) in cases {
+        let at = compact.find(key).expect("the key is in the certificate");
+        let mut text = compact.clone();
+        text.insert_str(at, earlier);
+        rejected(
+            &format!("duplicate {key}"),
+            1,
+            "duplicate field",
+            text.as_bytes(),
+        );
+    }
 }
 
 #[test]

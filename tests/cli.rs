@@ -114,6 +114,8 @@ fn bad_input_is_one_line_exit_two_and_writes_nothing() {
         &["--claims", "energy-loss,stability"],
         &["--energy-loss-bound", "tight"],
         &["--energy-loss-bound", "inf"],
+        &["--energy-loss-bound", "5"],
+        &["--energy-loss-bound", "0"],
         &["--jobs", "0"],
         &["--gravity", "-9.81"],
         &["--max-depth", "65"],

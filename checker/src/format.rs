@@ -1,6 +1,7 @@
 //! The checker's own reader of certificate format version 1 (`proofs/certificate-format.md`):
 //! strict serde records (unknown keys, duplicate keys, missing keys and wrong types are
-//! errors), extended reals as numbers or the strings "inf"/"-inf", and a size limit. Key order
+//! errors; claim settings and tile parameters are kept as raw text and read by each claim's
+//! own strict record, so duplicates inside them are errors too), extended reals as numbers or the strings "inf"/"-inf", and a size limit. Key order
 //! and whitespace carry no meaning.
 
 use serde::Deserialize;
@@ -104,7 +105,7 @@ pub struct DisplayUnits {
 pub struct Claim {
     pub name: String,
     pub statement: String,
-    pub settings: serde_json::Value,
+    pub settings: Box<serde_json::value::RawValue>,
     pub status: Status,
     pub alpha_certified: Vec<[f64; 2]>,
     pub tiles: Vec<Tile>,
@@ -117,7 +118,7 @@ pub struct Claim {
 pub struct Tile {
     pub alpha: [f64; 2],
     pub status: Status,
-    pub parameters: Option<serde_json::Value>,
+    pub parameters: Option<Box<serde_json::value::RawValue>>,
     pub covers: Vec<Cover>,
     #[serde(default)]
     pub tile_failures: Vec<Violation>,

@@ -88,7 +88,18 @@ impl Claim for EnergyLoss {
         }
     }
 
+    /// Besides the cover, a certified tile needs B(α) < 0 for every α of it: a bound that is
+    /// not negative proves no loss of energy (the paper's bound is 0 at α = 0).
     fn prove_tile(&self, tile: AlphaTile, limits: Limits) -> TileProof {
+        let bound = self.bound.eval(tile.interval());
+        let mut tile_failures = Vec::new();
+        if bound.is_empty() || bound.sup() >= 0.0 {
+            tile_failures.push(Violation {
+                inequality: format!("{} < 0", self.bound.symbol()),
+                lhs: bounds(bound),
+                rhs: [0.0, 0.0],
+            });
+        }
         TileProof {
             covers: super::prove_covers(
                 &[(Chart::Impact, Chart::Impact.full_box())],
@@ -97,7 +108,7 @@ impl Claim for EnergyLoss {
                 |_, t| EnergyLossTest::new(t, self.bound, limits),
             ),
             parameters: None,
-            tile_failures: Vec::new(),
+            tile_failures,
             refuted: false,
         }
     }

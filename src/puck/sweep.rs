@@ -13,6 +13,7 @@ use crate::cli::Format;
 use crate::error::Error;
 use crate::prover::Progress;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use serde_json::json;
 use std::fmt::Write;
 use std::path::Path;
@@ -157,7 +158,7 @@ fn draw<DB: DrawingBackend>(
         builder
             .caption(
                 format!(
-                    "Certified attraction half-width along zdot (% of |zdot*|), solid: poles {}, dashed: best of a small search",
+                    "Certified attraction half-width along ż (% of |ż*|); filled, solid: poles {}; open, dashed: best of a small search",
                     format_poles(poles)
                 ),
                 ("sans-serif", 20),
@@ -172,7 +173,7 @@ fn draw<DB: DrawingBackend>(
             .x_desc("x*/h (log scale)")
             .x_labels(8)
             .x_label_formatter(&|v| format!("{:.2}", 10f64.powf(*v)))
-            .y_desc("certified zdot half-width, % of |zdot*|")
+            .y_desc("certified ż half-width, % of |ż*|")
             .label_style(("sans-serif", 16))
             .light_line_style(WHITE)
             .draw()
@@ -193,11 +194,9 @@ fn draw<DB: DrawingBackend>(
             )))
             .map_err(e)?;
         if text {
-            series
-                .label(format!("alpha = {alpha}"))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
-                });
+            series.label(format!("α = {alpha}")).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
+            });
         }
         chart
             .draw_series(
@@ -226,8 +225,8 @@ fn draw<DB: DrawingBackend>(
         }
     }
     for (level, label) in [
-        (2.0, "paper: containment <= 2 %"),
-        (3.0, "paper: attraction diameter <= 6 % (half-width 3 %)"),
+        (2.0, "paper: containment ≤ 2 %"),
+        (3.0, "paper: attraction diameter ≤ 6 % (half-width 3 %)"),
     ] {
         let grey = RGBColor(90, 90, 90);
         let s = chart
@@ -240,8 +239,23 @@ fn draw<DB: DrawingBackend>(
             .map_err(e)?;
         if text {
             s.label(label).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], grey.stroke_width(2))
+                plotters::element::DashedPathElement::new(
+                    vec![(x, y), (x + 20, y)],
+                    3,
+                    3,
+                    grey.stroke_width(2),
+                )
             });
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    label.trim_start_matches("paper: ").to_string(),
+                    (x0 + 0.02 * (x1 - x0), level + 0.015 * ymax),
+                    ("sans-serif", 14)
+                        .into_font()
+                        .color(&grey)
+                        .pos(Pos::new(HPos::Left, VPos::Bottom)),
+                )))
+                .map_err(e)?;
         }
     }
     if text {

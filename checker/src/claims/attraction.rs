@@ -28,7 +28,7 @@ use crate::model::closed as c;
 use crate::num::Num;
 use crate::tree::{Bx, Tree};
 use serde::Deserialize;
-use serde_json::Value;
+use serde_json::value::RawValue;
 use std::cell::Cell;
 
 #[derive(Deserialize)]
@@ -53,7 +53,7 @@ const STEPS_PER_NODE: u64 = 1024;
 struct Attraction;
 
 /// The claim with its settings `{"norm": …}` (as `contraction`).
-pub fn new(settings: &Value) -> Result<Box<dyn ClaimKind>, String> {
+pub fn new(settings: &RawValue) -> Result<Box<dyn ClaimKind>, String> {
     contraction::norm(settings)?;
     Ok(Box::new(Attraction))
 }
@@ -97,11 +97,11 @@ impl ClaimKind for Attraction {
     fn tile(
         &self,
         alpha: &I,
-        parameters: Option<&Value>,
+        parameters: Option<&RawValue>,
         certified: bool,
         trees: Vec<Tree>,
     ) -> Result<Box<dyn TileRules>, String> {
-        let p: Parameters = strict("parameters", parameters.unwrap_or(&Value::Null))?;
+        let p: Parameters = strict("parameters", parameters.unwrap_or(RawValue::NULL))?;
         let kset = (p.weight, p.radius, p.lambda);
         if let Some(o) = &p.periodic_orbit {
             let alone = !certified && kset == (None, None, None) && p.returns.is_none();

@@ -17,7 +17,7 @@ use crate::model::closed as cl;
 use crate::num::Num;
 use crate::tree::{Bx, Tree};
 use serde::Deserialize;
-use serde_json::Value;
+use serde_json::value::RawValue;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -39,16 +39,16 @@ struct Contraction;
 const NORM: &str = "max(|d beta|, c |d beta_dot|)";
 
 /// Checks the settings `{"norm": NORM}` (also those of `attraction`).
-pub fn norm(settings: &Value) -> Result<(), String> {
+pub fn norm(settings: &RawValue) -> Result<(), String> {
     let s: Settings = strict("settings", settings)?;
     if s.norm != NORM {
-        return Err(format!("settings {settings}: the norm must be {NORM:?}"));
+        return Err(format!("settings {}: the norm must be {NORM:?}", super::shown(settings)));
     }
     Ok(())
 }
 
 /// The claim with its settings `{"norm": NORM}`.
-pub fn new(settings: &Value) -> Result<Box<dyn ClaimKind>, String> {
+pub fn new(settings: &RawValue) -> Result<Box<dyn ClaimKind>, String> {
     norm(settings)?;
     Ok(Box::new(Contraction))
 }
@@ -101,11 +101,11 @@ impl ClaimKind for Contraction {
     fn tile(
         &self,
         alpha: &I,
-        parameters: Option<&Value>,
+        parameters: Option<&RawValue>,
         certified: bool,
         _: Vec<Tree>,
     ) -> Result<Box<dyn TileRules>, String> {
-        let p: Parameters = strict("parameters", parameters.unwrap_or(&Value::Null))?;
+        let p: Parameters = strict("parameters", parameters.unwrap_or(RawValue::NULL))?;
         let r = Rules::new(alpha, p.weight, p.radius, p.lambda, certified)?;
         Ok(Box::new(r))
     }

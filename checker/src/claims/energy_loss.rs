@@ -12,6 +12,8 @@
 //!   with v ≤ v1(α) has ΔE = k(v) − (1 + α)β̄ ≤ k(v) ≤ k(v1) (identities 10, 11); a point with
 //!   v ≥ v1(α) has ΔE = H(v) − (1 + α)E < H(v) − (1 + α)E_c ≤ H(v1) − (1 + α)E_c (identity 12);
 //!   both ends are ΔE(0, v1) = ΔE_sup(α) since E(0, v1) = E_c (identities 13, 14).
+//!
+//! A certified tile also needs sup B(A) < 0: a bound that is not negative proves no loss.
 
 use super::{
     beta1_point, min_upper, need, pt, strict, Chart, ClaimKind, Consts, CoverSpec, TileRules,
@@ -22,7 +24,7 @@ use crate::model::closed as c;
 use crate::num::Num;
 use crate::tree::{Bx, Tree};
 use serde::Deserialize;
-use serde_json::Value;
+use serde_json::value::RawValue;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Bound {
@@ -47,13 +49,13 @@ struct BoundRecord {
 struct EnergyLoss(Bound);
 
 /// The claim with its settings `{"bound": {"kind": …}}`.
-pub fn new(settings: &Value) -> Result<Box<dyn ClaimKind>, String> {
+pub fn new(settings: &RawValue) -> Result<Box<dyn ClaimKind>, String> {
     let s: Settings = strict("settings", settings)?;
     let bound = match (s.bound.kind.as_str(), s.bound.value) {
         ("supremum", None) => Bound::Supremum,
         ("paper", None) => Bound::Paper,
         ("value", Some(x)) if x.is_finite() => Bound::Value(x),
-        _ => return Err(format!("settings {settings}: unknown bound")),
+        _ => return Err(format!("settings {}: unknown bound", super::shown(settings))),
     };
     Ok(Box::new(EnergyLoss(bound)))
 }
@@ -77,16 +79,41 @@ fn bound_over(bound: Bound, k: &Consts) -> I {
     }
 }
 
+/// Proves sup B(A) < 0, halving A (up to 2¹⁶ pieces) where one enclosure over A is too wide;
+/// any split point of A gives two pieces that cover it.
+fn negative(bound: Bound, alpha: &I, depth: u32) -> Result<(), String> {
+    let b = bound_over(bound, &Consts::new(alpha));
+    if b.lt(&pt(0.0)) {
+        return Ok(());
+    }
+    if let (Some(lo), Some(hi), true) = (alpha.inf(), alpha.sup(), depth < 16) {
+        let mid = (lo.clone() + hi) / 2u32;
+        if lo < &mid && &mid < hi {
+            negative(bound, &I::span(lo.clone(), mid.clone()), depth + 1)?;
+            return negative(bound, &I::span(mid, hi.clone()), depth + 1);
+        }
+    }
+    need(false, "B(α) < 0 (a loss of energy)", &b, &pt(0.0))
+}
+
 impl ClaimKind for EnergyLoss {
     fn covers(&self) -> &'static [CoverSpec] {
         &[(Chart::Impact, b"obm", false)]
     }
 
+    fn qualifier(&self) -> Option<String> {
+        match self.0 {
+            Bound::Supremum => None,
+            Bound::Paper => Some("ΔE ≤ the paper's bound".into()),
+            Bound::Value(x) => Some(format!("ΔE ≤ {x:?}")),
+        }
+    }
+
     fn tile(
         &self,
         alpha: &I,
-        parameters: Option<&Value>,
-        _: bool,
+        parameters: Option<&RawValue>,
+        certified: bool,
         _: Vec<Tree>,
     ) -> Result<Box<dyn TileRules>, String> {
         if parameters.is_some() {
@@ -96,6 +123,9 @@ impl ClaimKind for EnergyLoss {
         let corner = -(I::int(2) * k.ec.clone()).sqrt();
         let corner = corner.meet(&c::corner_velocity(k.a.clone(), k.s.clone()));
         let (b, sup) = (bound_over(self.0, &k), c::delta_e_sup(k.a.clone(), k.s.clone()));
+        if certified {
+            negative(self.0, alpha, 0)?;
+        }
         Ok(Box::new(Rules { k, bound: self.0, b, sup, corner }))
     }
 }

@@ -16,16 +16,16 @@ use crate::format::Witness;
 use crate::interval::I;
 use crate::model::closed as c;
 use crate::tree::{Bx, Tree};
-use serde_json::Value;
+use serde_json::value::RawValue;
 use std::collections::BTreeMap;
 
 struct Invariance;
 
 /// The claim; its settings are `{}`.
-pub fn new(settings: &Value) -> Result<Box<dyn ClaimKind>, String> {
-    let s: BTreeMap<String, Value> = strict("settings", settings)?;
+pub fn new(settings: &RawValue) -> Result<Box<dyn ClaimKind>, String> {
+    let s: BTreeMap<String, serde_json::Value> = strict("settings", settings)?;
     if !s.is_empty() {
-        return Err(format!("settings {settings}: invariance has none"));
+        return Err(format!("settings {}: invariance has none", super::shown(settings)));
     }
     Ok(Box::new(Invariance))
 }
@@ -40,7 +40,7 @@ impl ClaimKind for Invariance {
     fn tile(
         &self,
         alpha: &I,
-        parameters: Option<&Value>,
+        parameters: Option<&RawValue>,
         _: bool,
         _: Vec<Tree>,
     ) -> Result<Box<dyn TileRules>, String> {

@@ -17,7 +17,7 @@ use crate::model::closed;
 use crate::num::Num;
 use crate::tree::{decode, path_text, Bx, Node, Tree};
 use crate::{ClaimSummary, Stats};
-use serde_json::Value;
+use serde_json::value::RawValue;
 
 /// Most counterexamples a failed tile may list.
 const MAX_COUNTEREXAMPLES: usize = 16;
@@ -78,9 +78,10 @@ pub trait TileRules {
     /// Proves leaf `b` (of rank `rank` if ranked) of cover `k` by the rule of `letter`, or names
     /// the failed inequality.
     fn leaf(&self, k: usize, letter: u8, rank: u8, b: &Bx) -> Result<(), String>;
-    /// Checks a witness listed in a failed tile (claims without witnesses: none to check).
+    /// Checks a witness listed in a failed tile; a claim without a witness rule rejects any
+    /// witness, so that every witness counted as confirmed was checked.
     fn witness(&self, _chart: Chart, _w: &Witness) -> Result<(), String> {
-        Ok(())
+        Err("this claim has no witnesses".into())
     }
     /// The period K if this failed tile is refuted by a validated period-K orbit.
     fn refuted(&self) -> Option<u32> {
@@ -96,19 +97,24 @@ pub trait ClaimKind {
     fn partial(&self) -> bool {
         false
     }
+    /// What the summary line adds to the claim's name when its settings weaken the standard
+    /// statement (an energy-loss bound other than ΔE_sup).
+    fn qualifier(&self) -> Option<String> {
+        None
+    }
     /// The rules of the tile `alpha`; `certified` says whether the tile claims anything (a
     /// failed tile's parameters are only parsed); `trees` are its ranked covers, decoded.
     fn tile(
         &self,
         alpha: &I,
-        parameters: Option<&Value>,
+        parameters: Option<&RawValue>,
         certified: bool,
         trees: Vec<Tree>,
     ) -> Result<Box<dyn TileRules>, String>;
 }
 
 /// The claim named `name` with its settings; an unknown name is rejected, never skipped.
-pub fn kind(name: &str, settings: &Value) -> Result<Box<dyn ClaimKind>, String> {
+pub fn kind(name: &str, settings: &RawValue) -> Result<Box<dyn ClaimKind>, String> {
     match name {
         "energy-loss" => energy_loss::new(settings),
         "invariance" => invariance::new(settings),
@@ -119,11 +125,14 @@ pub fn kind(name: &str, settings: &Value) -> Result<Box<dyn ClaimKind>, String> 
 }
 
 /// Parses settings or parameters into a strict record.
-pub fn strict<T: serde::de::DeserializeOwned>(what: &str, v: &Value) -> Result<T, String> {
-    serde_json::from_value(v.clone()).map_err(|e| {
-        let text: String = v.to_string().chars().take(120).collect();
-        format!("{what} {text}: {e}")
-    })
+pub fn strict<T: serde::de::DeserializeOwned>(what: &str, v: &RawValue) -> Result<T, String> {
+    serde_json::from_str(v.get()).map_err(|e| format!("{what} {}: {e}", shown(v)))
+}
+
+/// A record as one line for messages: compacted, at most 120 characters.
+pub fn shown(v: &RawValue) -> String {
+    let text = v.get().split_whitespace().collect::<Vec<_>>().join(" ");
+    text.chars().take(120).collect()
 }
 
 /// Constants of a tile shared by the claims: α, E_c(α), s = √(2(1 + α)).
@@ -182,7 +191,10 @@ pub fn check_claim(
     );
     let point_range = range[0] == range[1];
     let mut out = ClaimSummary {
-        name: claim.name.clone(),
+        name: match kind.qualifier() {
+            Some(q) => format!("{} ({q})", claim.name),
+            None => claim.name.clone(),
+        },
         certified: claim.status == Status::Certified,
         alpha_certified: Vec::new(),
         refuted: Vec::new(),
@@ -275,6 +287,9 @@ fn check_tile(kind: &dyn ClaimKind, t: &Tile, stats: &mut Stats) -> Result<Optio
     let partial = !certified && kind.partial() && n < layout.len();
     ensure!(n == layout.len() || partial, "{n} covers, the claim needs {}", layout.len());
     let mut failed_leaves = 0u64;
+    // The x/r leaves of a failed tile (chart, path, box, letter), which its counterexamples
+    // must be.
+    let mut unproved: Vec<(&str, Vec<u8>, Bx, u8)> = Vec::new();
     let (mut trees, mut kept) = (Vec::new(), 0usize);
     let mut roots = Vec::new();
     for (k, (cover, &(chart, letters, ranked))) in t.covers.iter().zip(layout).enumerate() {
@@ -312,6 +327,9 @@ fn check_tile(kind: &dyn ClaimKind, t: &Tile, stats: &mut Stats) -> Result<Optio
             if l == b'x' || l == b'r' {
                 failed_leaves += 1;
                 ensure!(!certified, "{}: unproved leaf in a certified tile", here());
+                if !t.counterexamples.is_empty() {
+                    unproved.push((chart.name(), node.path.to_vec(), node.bx, l));
+                }
             } else {
                 ensure!(
                     letters.contains(&l),
@@ -341,7 +359,7 @@ fn check_tile(kind: &dyn ClaimKind, t: &Tile, stats: &mut Stats) -> Result<Optio
         listed == failed_leaves,
         "failed_leaves is {listed}, the trees have {failed_leaves} x/r leaves"
     );
-    let rules = kind.tile(&alpha, t.parameters.as_ref(), certified, trees)?;
+    let rules = kind.tile(&alpha, t.parameters.as_deref(), certified, trees)?;
     if certified {
         let none = t.tile_failures.is_empty() && t.counterexamples.is_empty();
         ensure!(none, "a certified tile lists failures");
@@ -366,8 +384,17 @@ fn check_tile(kind: &dyn ClaimKind, t: &Tile, stats: &mut Stats) -> Result<Optio
         let chart = layout.iter().map(|c| c.0).find(|c| c.name() == ce.chart);
         let chart = chart.ok_or_else(|| format!("{at}: chart {:?} has no cover", ce.chart))?;
         let bx = Bx::from_record(box_numbers(&ce.box_chart));
-        let path_ok = ce.path.bytes().all(|c| c == b'L' || c == b'U');
-        ensure!(ce.alpha == t.alpha && bx.is_valid() && path_ok, "{at}: not a box of this tile");
+        let letter = if ce.witness.is_some() { b'r' } else { b'x' };
+        let leaf = unproved.iter().any(|(name, path, b, l)| {
+            *name == ce.chart && path.as_slice() == ce.path.as_bytes() && *b == bx && *l == letter
+        });
+        let what = if letter == b'r' { "refuted leaf 'r'" } else { "unproved leaf 'x'" };
+        ensure!(
+            ce.alpha == t.alpha && leaf,
+            "{at}: box {} is not a {what} of this tile's {} cover",
+            bx.show(),
+            ce.chart
+        );
         if let Some(w) = &ce.witness {
             let inside = (0..2).all(|d| bx.lo[d] <= w.point[d] && w.point[d] <= bx.hi[d]);
             let ok = inside
