@@ -363,8 +363,28 @@ fn stronger_bounds() {
         });
         rejected("a bound that is no loss", 1, "B(α) < 0", &m);
     }
+    let m = mutated(full, |v| {
+        claim(v, "energy-loss")["consequences"]["loss_per_impact_at_least"] = json!(0.51)
+    });
+    rejected(
+        "a larger loss per impact",
+        1,
+        "−loss_per_impact_at_least",
+        &m,
+    );
+    let m = mutated(full, |v| {
+        claim(v, "invariance")["consequences"] = json!({"loss_per_impact_at_least": 0.1})
+    });
+    rejected(
+        "consequences of a claim without any",
+        1,
+        "no consequences",
+        &m,
+    );
     let weaker = mutated(full, |v| {
-        claim(v, "energy-loss")["settings"] = json!({"bound": {"kind": "value", "value": -0.1}})
+        let c = claim(v, "energy-loss");
+        c["settings"] = json!({"bound": {"kind": "value", "value": -0.1}});
+        c["consequences"]["loss_per_impact_at_least"] = json!(0.1);
     });
     let s = impactcheck::check_bytes(&weaker).expect("a weaker negative bound is still true");
     assert_eq!(s.claims[0].name, "energy-loss (ΔE ≤ -0.1)");

@@ -109,7 +109,7 @@ pub struct Claim {
     pub status: Status,
     pub alpha_certified: Vec<[f64; 2]>,
     pub tiles: Vec<Tile>,
-    pub consequences: Option<serde_json::Value>,
+    pub consequences: Option<Box<serde_json::value::RawValue>>,
 }
 
 /// One α tile.

@@ -79,26 +79,49 @@ fn bound_over(bound: Bound, k: &Consts) -> I {
     }
 }
 
-/// Proves sup B(A) < 0, halving A (up to 2¹⁶ pieces) where one enclosure over A is too wide;
-/// any split point of A gives two pieces that cover it.
-fn negative(bound: Bound, alpha: &I, depth: u32) -> Result<(), String> {
+/// Proves B(α) < c (`strict`) or B(α) ≤ c for every α ∈ A, halving A (up to 2¹⁶ pieces)
+/// where one enclosure over A is too wide; any split point of A gives two pieces that cover it.
+fn at_most(bound: Bound, alpha: &I, c: &I, strict: bool, depth: u32) -> Result<(), String> {
     let b = bound_over(bound, &Consts::new(alpha));
-    if b.lt(&pt(0.0)) {
+    if (strict && b.lt(c)) || (!strict && b.le(c)) {
         return Ok(());
     }
     if let (Some(lo), Some(hi), true) = (alpha.inf(), alpha.sup(), depth < 16) {
         let mid = (lo.clone() + hi) / 2u32;
         if lo < &mid && &mid < hi {
-            negative(bound, &I::span(lo.clone(), mid.clone()), depth + 1)?;
-            return negative(bound, &I::span(mid, hi.clone()), depth + 1);
+            at_most(bound, &I::span(lo.clone(), mid.clone()), c, strict, depth + 1)?;
+            return at_most(bound, &I::span(mid, hi.clone()), c, strict, depth + 1);
         }
     }
-    need(false, "B(α) < 0 (a loss of energy)", &b, &pt(0.0))
+    let what = if strict {
+        "B(α) < 0 (a loss of energy)"
+    } else {
+        "B(α) ≤ −loss_per_impact_at_least"
+    };
+    need(false, what, &b, c)
+}
+
+/// The part of `consequences` a user relies on (eq. 26): every impact outside R loses at least
+/// this much energy. The other entries are derived from it and E_c, for display.
+#[derive(Deserialize)]
+struct Consequences {
+    loss_per_impact_at_least: f64,
 }
 
 impl ClaimKind for EnergyLoss {
     fn covers(&self) -> &'static [CoverSpec] {
         &[(Chart::Impact, b"obm", false)]
+    }
+
+    /// `loss_per_impact_at_least` = L needs B(α) ≤ −L for every α of the range, so that every
+    /// impact outside R loses at least L.
+    fn consequences(&self, range: &I, c: &RawValue) -> Result<(), String> {
+        let Consequences { loss_per_impact_at_least: loss } =
+            serde_json::from_str(c.get()).map_err(|e| format!("{}: {e}", super::shown(c)))?;
+        if !loss.is_finite() {
+            return Err(format!("loss_per_impact_at_least {loss} is not finite"));
+        }
+        at_most(self.0, range, &pt(-loss), false, 0)
     }
 
     fn qualifier(&self) -> Option<String> {
@@ -124,7 +147,7 @@ impl ClaimKind for EnergyLoss {
         let corner = corner.meet(&c::corner_velocity(k.a.clone(), k.s.clone()));
         let (b, sup) = (bound_over(self.0, &k), c::delta_e_sup(k.a.clone(), k.s.clone()));
         if certified {
-            negative(self.0, alpha, 0)?;
+            at_most(self.0, alpha, &pt(0.0), true, 0)?;
         }
         Ok(Box::new(Rules { k, bound: self.0, b, sup, corner }))
     }

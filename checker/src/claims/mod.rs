@@ -97,6 +97,11 @@ pub trait ClaimKind {
     fn partial(&self) -> bool {
         false
     }
+    /// Checks the claim's `consequences` over the whole (certified) α range; a claim that has
+    /// none rejects them.
+    fn consequences(&self, _range: &I, _c: &RawValue) -> Result<(), String> {
+        Err("this claim has no consequences".into())
+    }
     /// What the summary line adds to the claim's name when its settings weaken the standard
     /// statement (an energy-loss bound other than ΔE_sup).
     fn qualifier(&self) -> Option<String> {
@@ -226,6 +231,11 @@ pub fn check_claim(
     }
     out.periods.sort_unstable();
     let all = tiles.iter().all(|t| t.status == Status::Certified);
+    if let Some(c) = &claim.consequences {
+        ensure!(all, "consequences are listed but not every tile is certified");
+        kind.consequences(&I::new(range[0], range[1]), c)
+            .map_err(|e| format!("consequences: {e}"))?;
+    }
     ensure!(
         out.certified == all,
         "status is {:?} but {} of its tiles are certified",
