@@ -23,6 +23,7 @@ pub struct ClaimBench {
     /// Leaves of the final certificate.
     pub leaves: u64,
     /// Box tests run.
+    #[serde(rename = "box_tests")]
     pub examined: u64,
     /// Best wall time in seconds.
     pub seconds: f64,
@@ -146,6 +147,9 @@ pub fn text(reference: &[RangeBench], near_third: &[RangeBench], threads: usize)
 
 /// Runs `bench`.
 pub fn run(args: &BenchArgs) -> Result<i32, Error> {
+    if args.repeat == 0 {
+        return Err(Error::input("--repeat must be at least 1"));
+    }
     let pool = crate::cli::thread_pool(args.jobs)?;
     let threads = pool.current_num_threads();
     let (reference, near_third) = pool.install(|| measure(args.repeat));
@@ -154,7 +158,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, Error> {
         Format::Json => {
             let doc = json!({
                 "threads": threads,
-                "repeat": args.repeat.max(1),
+                "repeat": args.repeat,
                 "reference": reference,
                 "attraction_near_one_third": near_third,
             });

@@ -120,16 +120,26 @@ pub const NOT_EXAMINED_TEXT: &str =
     "not examined further (the run stopped at the tile's first failure)";
 
 impl ViolationRecord {
+    /// Whether the statement has no numeric sides (all four values undefined).
+    pub fn no_sides(&self) -> bool {
+        self.lhs.iter().chain(&self.rhs).all(|x| x.0.is_nan())
+    }
+
     /// Whether this records a box that was never tested (`subdivision::NOT_EXAMINED`).
     pub fn not_examined(&self) -> bool {
         self.inequality == crate::subdivision::NOT_EXAMINED
     }
 
-    /// "INEQUALITY fails: lhs ∈ […], rhs ∈ […]" with `digits` decimals, or, for a box that was
-    /// never tested (`subdivision::NOT_EXAMINED`), "not examined further (…)".
+    /// "INEQUALITY fails: lhs ∈ […], rhs ∈ […]" with `digits` decimals; "not proved:
+    /// STATEMENT" for a statement without numeric sides (both undefined, e.g. a box on a cycle
+    /// of the attraction graph); "not examined further (…)" for a box that was never tested
+    /// (`subdivision::NOT_EXAMINED`).
     pub fn describe(&self, digits: usize) -> String {
         if self.not_examined() {
             return NOT_EXAMINED_TEXT.into();
+        }
+        if self.no_sides() {
+            return format!("not proved: {}", self.inequality);
         }
         let [l0, l1, r0, r1] = [self.lhs[0].0, self.lhs[1].0, self.rhs[0].0, self.rhs[1].0];
         format!(

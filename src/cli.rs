@@ -31,6 +31,9 @@ pub enum Command {
     /// Show what a certificate claims, which claims failed and where (counterexample boxes in
     /// sampled and impact coordinates), optionally with a picture of the phase plane.
     ///
+    /// Reads relaxation-oscillator certificates (written by `verify`); a puck certificate's
+    /// claims are reported by `impactcert puck` itself and re-checked by `impactcheck`.
+    ///
     /// Lists every claim and, for each failed tile, its counterexample boxes in sampled
     /// coordinates (β̄, β̄̇) and in impact coordinates (time to collision τc, table and ball
     /// velocity at the impact), the violated inequality with its interval values, and the
@@ -57,6 +60,17 @@ pub enum Command {
     /// Exit codes: 0 all five claims certified; 1 some claim failed (named in the report, with
     /// its counterexamples in the certificate); 2 bad input or an I/O error (nothing written).
     Puck(crate::puck::cli::PuckArgs),
+}
+
+/// Refuses an `--out` that exists and is not a directory (before anything is computed).
+pub fn check_out_dir(dir: &std::path::Path) -> Result<(), crate::error::Error> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(crate::error::Error::input(format!(
+            "--out {}: not a directory",
+            dir.display()
+        )));
+    }
+    Ok(())
 }
 
 /// Writes a report to stdout; a closed pipe (e.g. `| head`) is not an error and never a panic.
@@ -114,7 +128,7 @@ pub struct VerifyArgs {
     pub no_certificate: bool,
 
     /// Worker threads (default: all cores). The output is the same for any value.
-    #[arg(long, value_name = "N")]
+    #[arg(long, allow_negative_numbers = true, value_name = "N")]
     pub jobs: Option<usize>,
 
     /// Summary format on stdout.
@@ -134,33 +148,43 @@ pub struct VerifyArgs {
     pub energy_loss_bound: String,
 
     /// Gravity γ of the display units (the proof is in normalized units γ = ρ̇0 = 1).
-    #[arg(long, value_name = "G", default_value_t = 1.0)]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        value_name = "G",
+        default_value_t = 1.0
+    )]
     pub gravity: f64,
 
     /// Table launch speed ρ̇0 of the display units.
-    #[arg(long, value_name = "V", default_value_t = 1.0)]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        value_name = "V",
+        default_value_t = 1.0
+    )]
     pub table_speed: f64,
 
     /// Maximum number of box splits from a root to a leaf (at most 64).
-    #[arg(long, value_name = "D", default_value_t = crate::prover::DEFAULT_MAX_DEPTH)]
+    #[arg(long, allow_negative_numbers = true, value_name = "D", default_value_t = crate::prover::DEFAULT_MAX_DEPTH)]
     pub max_depth: u32,
 
     /// Maximum number of leaves in one box tree; undecided boxes beyond it are reported as
     /// failed (inconclusive), never dropped.
-    #[arg(long, value_name = "N", default_value_t = crate::prover::DEFAULT_MAX_BOXES)]
+    #[arg(long, allow_negative_numbers = true, value_name = "N", default_value_t = crate::prover::DEFAULT_MAX_BOXES)]
     pub max_boxes: u64,
 
     /// Maximum number of α tiles proved per claim.
-    #[arg(long, value_name = "N", default_value_t = crate::prover::DEFAULT_MAX_TILES)]
+    #[arg(long, allow_negative_numbers = true, value_name = "N", default_value_t = crate::prover::DEFAULT_MAX_TILES)]
     pub max_tiles: usize,
 
     /// No more α splits for a claim once its proofs so far hold this many boxes in all; the
     /// remaining failed tiles are reported as failed (inconclusive).
-    #[arg(long, value_name = "N", default_value_t = crate::prover::DEFAULT_MAX_TOTAL_BOXES)]
+    #[arg(long, allow_negative_numbers = true, value_name = "N", default_value_t = crate::prover::DEFAULT_MAX_TOTAL_BOXES)]
     pub max_total_boxes: u64,
 
     /// α tiles narrower than this are not split again when a claim fails on them.
-    #[arg(long, value_name = "W", default_value_t = crate::prover::DEFAULT_MIN_ALPHA_WIDTH)]
+    #[arg(long, allow_negative_numbers = true, value_name = "W", default_value_t = crate::prover::DEFAULT_MIN_ALPHA_WIDTH)]
     pub min_alpha_width: f64,
 }
 
@@ -183,7 +207,7 @@ pub struct InspectArgs {
     pub claim: Option<String>,
 
     /// Select the tile (of the selected claim) whose α range contains A.
-    #[arg(long, value_name = "A")]
+    #[arg(long, allow_negative_numbers = true, value_name = "A")]
     pub alpha: Option<f64>,
 
     /// Summary format on stdout.
@@ -195,11 +219,16 @@ pub struct InspectArgs {
 #[derive(Debug, Args)]
 pub struct BenchArgs {
     /// Worker threads (default: all cores).
-    #[arg(long, value_name = "N")]
+    #[arg(long, allow_negative_numbers = true, value_name = "N")]
     pub jobs: Option<usize>,
 
     /// Repetitions of the reference run; the best wall time is reported.
-    #[arg(long, value_name = "N", default_value_t = 3)]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        value_name = "N",
+        default_value_t = 3
+    )]
     pub repeat: usize,
 
     /// Summary format on stdout.

@@ -391,19 +391,37 @@ fn failed_tiles(c: &ClaimRecord, selected: Option<usize>, u: &Units) -> String {
             continue;
         }
         let boxes: u64 = t.covers.iter().map(|cv| cv.leaves).sum();
+        let orbit = plot::tile_orbit(t);
+        let what = match &orbit {
+            Some(o) => format!(
+                "refuted by a certified period-{} orbit e_{} in R (no box cover needed)",
+                o.states.len(),
+                o.states.len()
+            ),
+            None => format!(
+                "{} of {}, {}",
+                t.failed_leaves,
+                crate::report::plural(boxes, "box unproved", "boxes unproved"),
+                crate::report::plural(
+                    t.counterexamples.len() as u64,
+                    "counterexample listed",
+                    "counterexamples listed"
+                )
+            ),
+        };
         let _ = writeln!(
             s,
-            "  tile {} of {}, {}: {} of {boxes} boxes unproved, {} counterexamples listed",
+            "  tile {} of {}, {}: {what}",
             i + 1,
             c.tiles.len(),
             fmt_alpha(&t.alpha),
-            t.failed_leaves,
-            t.counterexamples.len()
         );
-        for f in &t.tile_failures {
-            let _ = writeln!(s, "    tile inequality {}", f.describe(9));
+        if orbit.is_none() {
+            for f in &t.tile_failures {
+                let _ = writeln!(s, "    tile inequality {}", f.describe(9));
+            }
         }
-        if let Some(orbit) = plot::tile_orbit(t) {
+        if let Some(orbit) = orbit {
             let states: Vec<String> = orbit
                 .states
                 .iter()
@@ -507,13 +525,14 @@ pub fn text(cert: &Certificate, sel: Selection) -> String {
             .sum();
         let _ = writeln!(
             s,
-            "  {:<12} {:<10} {} tiles, {boxes} boxes, certified α: {}",
+            "  {:<12} {:<10} {}, {}, certified α: {}",
             c.name,
             match c.status {
                 Status::Certified => "certified",
                 Status::Failed => "FAILED",
             },
-            c.tiles.len(),
+            crate::report::plural(c.tiles.len() as u64, "tile", "tiles"),
+            crate::report::plural(boxes, "box", "boxes"),
             fmt_ranges(&c.alpha_certified)
         );
     }
@@ -661,7 +680,9 @@ fn read_certificate(path: &std::path::Path) -> Result<Certificate, Error> {
     match other_model() {
         Some(name) => Err(Error::Certificate {
             path: path.to_path_buf(),
-            message: format!("a {name} certificate: inspect reads {MODEL} certificates"),
+            message: format!(
+                "a {name} certificate: inspect reads {MODEL} certificates (check it with impactcheck; `impactcert puck` prints its report)"
+            ),
         }),
         None => result,
     }

@@ -291,8 +291,14 @@ fn subtitle(t: &TileRecord) -> String {
             cx.violation.describe(9),
             t.failed_leaves
         )
+    } else if let Some(o) = tile_orbit(t) {
+        format!(
+            "refuted by a certified period-{} orbit e_{} in R",
+            o.states.len(),
+            o.states.len()
+        )
     } else if let Some(f) = t.tile_failures.first() {
-        format!("tile inequality {} fails; {cover}", f.inequality)
+        format!("tile inequality {}; {cover}", f.describe(9))
     } else if t.status == Status::Failed {
         format!("{} unproved of {cover}", t.failed_leaves)
     } else {
@@ -438,42 +444,41 @@ fn k_outline(alpha: f64, c: f64, r: f64) -> Vec<Pt> {
     vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]]
 }
 
-/// 𝒦 from the contraction tile: the selected tile if it is one, else the contraction tile of
-/// the certificate whose α range contains the middle of the selected tile.
+/// 𝒦 at the selected tile's α ends (where ∂R and e1 are drawn: solid at the upper end, dashed
+/// at the lower): from the selected tile if it is a contraction tile, else from the
+/// certificate's contraction tile that contains that α. Nothing where no tile has 𝒦.
 fn k_set_curves(cert: &Certificate, t: &TileRecord, w: &Window, units: &Units) -> Vec<Curve> {
-    let mid = 0.5 * (t.alpha[0] + t.alpha[1]);
-    let source = if k_parameters(t).is_some() {
-        Some(t)
-    } else {
-        cert.claims
-            .iter()
-            .filter(|other| other.name == "contraction")
-            .flat_map(|other| &other.tiles)
-            .find(|k| k.alpha[0] <= mid && mid <= k.alpha[1] && k_parameters(k).is_some())
+    let source = |alpha: f64| {
+        let inside = |k: &&TileRecord| k.alpha[0] <= alpha && alpha <= k.alpha[1];
+        std::iter::once(t)
+            .chain(
+                cert.claims
+                    .iter()
+                    .filter(|other| other.name == "contraction")
+                    .flat_map(|other| &other.tiles),
+            )
+            .filter(inside)
+            .find_map(k_parameters)
     };
-    let Some(k) = source else {
-        return Vec::new();
-    };
-    let Some((weight, radius)) = k_parameters(k) else {
-        return Vec::new();
-    };
-    let lo = t.alpha[0].max(k.alpha[0]);
-    let hi = t.alpha[1].min(k.alpha[1]);
-    let mut out = vec![Curve {
-        label: format!(
-            "𝒦(α), α = {}: c = {weight:.4}, ρ = {radius:.4}{}",
-            short(hi),
-            if units.is_normalized() {
-                ""
-            } else {
-                " (normalized)"
-            }
-        ),
-        pieces: clip_polyline(&k_outline(hi, weight, radius), w),
-        kind: CurveKind::KSet,
-        dashed: false,
-    }];
-    if lo < hi {
+    let (lo, hi) = (t.alpha[0], t.alpha[1]);
+    let mut out = Vec::new();
+    if let Some((weight, radius)) = source(hi) {
+        out.push(Curve {
+            label: format!(
+                "𝒦(α), α = {}: c = {weight:.4}, ρ = {radius:.4}{}",
+                short(hi),
+                if units.is_normalized() {
+                    ""
+                } else {
+                    " (normalized)"
+                }
+            ),
+            pieces: clip_polyline(&k_outline(hi, weight, radius), w),
+            kind: CurveKind::KSet,
+            dashed: false,
+        });
+    }
+    if let (true, Some((weight, radius))) = (lo < hi, source(lo)) {
         out.push(Curve {
             label: format!("𝒦(α) at α = {}", short(lo)),
             pieces: clip_polyline(&k_outline(lo, weight, radius), w),

@@ -2,6 +2,7 @@
 //! are shown in the display units (`--gravity`, `--table-speed`; normalized by default).
 
 use crate::certificate::{Counterexample, ExtF64, Status, TileRecord};
+use crate::claims::energy_loss::EnergyLossBound;
 use crate::display::{fmt_alpha, fmt_iv, fmt_ranges};
 use crate::units::Units;
 use crate::verify::{ClaimOutcome, Request};
@@ -48,7 +49,7 @@ pub fn text(req: &Request, outcomes: &[ClaimOutcome]) -> String {
             "normalized units: γ = 1, ρ̇0 = 1, T = 2".to_string()
         } else {
             format!(
-                "γ = {}, ρ̇0 = {}, T = {}; proved in normalized units",
+                "γ = {}, ρ̇0 = {}, T = {:.6}; proved in normalized units",
                 u.gravity,
                 u.table_speed,
                 2.0 * u.time()
@@ -101,7 +102,7 @@ pub fn text(req: &Request, outcomes: &[ClaimOutcome]) -> String {
         let leaves: u64 = o.record.tiles.iter().map(|t| t.failed_leaves).sum();
         let _ = writeln!(
             s,
-            "\n{} FAILED on α ∈ {} ({} unproved boxes); counterexamples (worst certified violations first, then the smallest boxes; (β̄, β̄̇)):",
+            "\n{} FAILED on α ∈ {} ({}); counterexamples (worst certified violations first, then the smallest boxes; (β̄, β̄̇){}):",
             o.name.as_str(),
             fmt_ranges(&crate::alpha::merge_tiles(
                 &failed
@@ -109,7 +110,12 @@ pub fn text(req: &Request, outcomes: &[ClaimOutcome]) -> String {
                     .map(|a| crate::alpha::AlphaTile { lo: a[0], hi: a[1] })
                     .collect::<Vec<_>>()
             )),
-            leaves
+            if leaves == 0 && o.record.tiles.iter().filter(|t| t.status == Status::Failed).all(|t| orbit_of(t).is_some()) {
+                "every failed tile refuted by a certified periodic orbit".to_string()
+            } else {
+                plural(leaves, "unproved box", "unproved boxes")
+            },
+            units_note(u, req.bound)
         );
         let refuted: Vec<&TileRecord> = o
             .record
@@ -168,7 +174,14 @@ pub fn text(req: &Request, outcomes: &[ClaimOutcome]) -> String {
                 );
             }
         }
-        for c in counterexamples(o).into_iter().take(8) {
+        let listed = counterexamples(o).len();
+        if listed > SHOWN_COUNTEREXAMPLES {
+            let _ = writeln!(
+                s,
+                "  (the first {SHOWN_COUNTEREXAMPLES} of {listed} listed in the certificate; `impactcert inspect` shows them all)"
+            );
+        }
+        for c in counterexamples(o).into_iter().take(SHOWN_COUNTEREXAMPLES) {
             let b = display_box(&c.box_sampled, u);
             let _ = writeln!(
                 s,
@@ -176,8 +189,8 @@ pub fn text(req: &Request, outcomes: &[ClaimOutcome]) -> String {
                 fmt_alpha(&c.alpha),
                 fmt_iv(b[0], 1.0),
                 fmt_iv(b[1], 1.0),
-                if c.violation.not_examined() {
-                    crate::certificate::NOT_EXAMINED_TEXT.to_string()
+                if c.violation.not_examined() || c.violation.no_sides() {
+                    c.violation.describe(6)
                 } else {
                     format!(
                         "{} fails: lhs ∈ {}, rhs ∈ {}",
@@ -205,6 +218,32 @@ pub fn text(req: &Request, outcomes: &[ClaimOutcome]) -> String {
         let _ = writeln!(s, "certificate: {}", p.display());
     }
     s
+}
+
+/// How many counterexamples the text report shows per claim.
+const SHOWN_COUNTEREXAMPLES: usize = 8;
+
+/// "1 box", "2 boxes".
+pub fn plural(n: u64, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
+}
+
+/// With display units other than the normalized ones: which numbers of a counterexample line
+/// are in which units (boxes and orbits are converted, inequality values are the proof's).
+fn units_note(u: &Units, bound: EnergyLossBound) -> String {
+    if u.is_normalized() {
+        return String::new();
+    }
+    let mut note = format!(
+        " in display units; the inequality and its lhs, rhs in normalized units (energies in units \
+         of ρ̇0² = {}, lengths of ρ̇0²/γ = {:.6})",
+        u.velocity() * u.velocity(),
+        u.length()
+    );
+    if let EnergyLossBound::Value(x) = bound {
+        note += &format!(", so the bound {} is {x} there", x * u.energy());
+    }
+    note
 }
 
 /// The machine-readable summary.
@@ -254,13 +293,21 @@ pub fn json(req: &Request, outcomes: &[ClaimOutcome]) -> String {
                 "seconds": o.run.seconds,
                 "counterexamples": cx,
                 "consequences": o.record.consequences,
+                "loss_per_impact_at_least": o.record.consequences.as_ref().and_then(|c| {
+                    c["loss_per_impact_at_least"].as_f64().map(|l| l * u.energy())
+                }),
             })
         })
         .collect();
     let doc = json!({
         "model": "relaxation-oscillator",
         "alpha_range": [req.range.lo, req.range.hi],
-        "units": {"gravity": u.gravity, "table_speed": u.table_speed},
+        "units": {
+            "gravity": u.gravity,
+            "table_speed": u.table_speed,
+            "display": ["box", "refuted_by_orbits", "loss_per_impact_at_least"],
+            "normalized": ["box_chart", "inequality", "lhs", "rhs", "witness", "consequences"],
+        },
         "certificate": req.out.as_ref().map(|p| p.display().to_string()),
         "claims": claims,
     });

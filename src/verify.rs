@@ -78,6 +78,7 @@ pub fn parse_request(args: &VerifyArgs) -> Result<Request, Error> {
             args.min_alpha_width
         )));
     }
+    crate::cli::check_out_dir(&args.out)?;
     let out = (!args.no_certificate).then(|| {
         let mut name = format!("oscillator_{}_{}", range.lo, range.hi);
         if claims.len() != ClaimName::ALL.len() {

@@ -755,8 +755,9 @@ fn the_command_line_reports_one_line_and_exit_codes() {
             && err.contains("unproved leaf in a certified tile"),
         "{err}"
     );
-    let (code, _, _) = run(&[&dir.path().join("missing.json")]);
+    let (code, _, err) = run(&[&dir.path().join("missing.json")]);
     assert_eq!(code, 2);
+    assert!(err.contains("unreadable: cannot open"), "{err}");
 }
 
 /// Leaves and depth of a tree code (the checker's own decoder is what is under test).

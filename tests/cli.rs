@@ -296,3 +296,64 @@ fn a_closed_stdout_pipe_is_not_a_panic() {
     assert_eq!(out.status.code(), Some(0), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
+
+#[test]
+fn negative_numbers_and_bad_paths_get_messages_about_the_option() {
+    let file = tempfile::NamedTempFile::new().unwrap();
+    let path = file.path().to_str().unwrap();
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["verify", "--alpha-range", "0,0.1", "--gravity", "-1"],
+            "--gravity must be a positive number",
+        ),
+        (
+            &[
+                "verify",
+                "--alpha-range",
+                "0,0.1",
+                "--min-alpha-width",
+                "-1",
+            ],
+            "--min-alpha-width",
+        ),
+        (
+            &["verify", "--alpha-range", "0,0.1", "--max-depth", "-3"],
+            "--max-depth",
+        ),
+        (
+            &["verify", "--alpha-range", "0.25,0.25", "--out", path],
+            "not a directory",
+        ),
+        (&["bench", "--repeat", "0"], "--repeat must be at least 1"),
+    ];
+    for (args, says) in cases {
+        let out = impactcert(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn display_units_are_named_where_a_failure_mixes_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = impactcert(&[
+        "verify",
+        "--alpha-range",
+        "0.2,0.2",
+        "--gravity",
+        "9.81",
+        "--table-speed",
+        "2",
+        "--claims",
+        "energy-loss",
+        "--energy-loss-bound=-2.5",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("in display units; the inequality"), "{text}");
+    assert!(text.contains("so the bound -2.5 is -0.625 there"), "{text}");
+}

@@ -176,15 +176,17 @@ pub struct Witness {
     pub violation: Violation,
 }
 
-/// Reads at most `MAX_BYTES` of a file (the size is checked before and while reading).
-pub fn read_limited(path: &Path) -> Result<Vec<u8>, String> {
-    let f = std::fs::File::open(path).map_err(|e| format!("cannot open: {e}"))?;
-    let too_big = || format!("larger than the {} MiB limit", MAX_BYTES >> 20);
+/// Reads at most `MAX_BYTES` of a file (the size is checked before and while reading); an
+/// error says whether the file could not be opened or read (true) or is too large (false).
+pub fn read_limited(path: &Path) -> Result<Vec<u8>, (bool, String)> {
+    let f = std::fs::File::open(path).map_err(|e| (true, format!("cannot open: {e}")))?;
+    let too_big = || (false, format!("larger than the {} MiB limit", MAX_BYTES >> 20));
     if f.metadata().map(|m| m.len() > MAX_BYTES).unwrap_or(false) {
         return Err(too_big());
     }
     let mut bytes = Vec::new();
-    f.take(MAX_BYTES + 1).read_to_end(&mut bytes).map_err(|e| format!("cannot read: {e}"))?;
+    let read = f.take(MAX_BYTES + 1).read_to_end(&mut bytes);
+    read.map_err(|e| (true, format!("cannot read: {e}")))?;
     if bytes.len() as u64 > MAX_BYTES {
         return Err(too_big());
     }

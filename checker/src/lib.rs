@@ -45,8 +45,10 @@ use std::time::Instant;
 pub enum ErrorKind {
     /// Read and understood, but some check failed (exit code 1).
     Rejected,
-    /// Unreadable, malformed, too large or of an unknown version (exit code 2).
+    /// Malformed, too large or of an unknown version (exit code 2).
     Malformed,
+    /// The file could not be opened or read (exit code 2).
+    Unreadable,
 }
 
 /// A failed check, with a message that says where.
@@ -63,7 +65,7 @@ impl Error {
     pub fn exit_code(&self) -> i32 {
         match self.kind {
             ErrorKind::Rejected => 1,
-            ErrorKind::Malformed => 2,
+            ErrorKind::Malformed | ErrorKind::Unreadable => 2,
         }
     }
 }
@@ -73,6 +75,7 @@ impl fmt::Display for Error {
         let kind = match self.kind {
             ErrorKind::Rejected => "rejected",
             ErrorKind::Malformed => "malformed",
+            ErrorKind::Unreadable => "unreadable",
         };
         write!(f, "{kind}: {}", self.message)
     }
@@ -224,7 +227,10 @@ pub fn check_bytes(bytes: &[u8]) -> Result<Summary, Error> {
 /// Checks the certificate file at `path` (at most `MAX_BYTES`).
 pub fn check_file(path: &Path) -> Result<Summary, Error> {
     let start = Instant::now();
-    let bytes = format::read_limited(path).map_err(malformed)?;
+    let bytes = format::read_limited(path).map_err(|(io, e)| match io {
+        true => Error { kind: ErrorKind::Unreadable, message: e },
+        false => malformed(e),
+    })?;
     let mut summary = check_bytes(&bytes)?;
     summary.seconds = start.elapsed().as_secs_f64();
     Ok(summary)
@@ -237,10 +243,24 @@ fn check_certificate(
     let m = &c.model;
     let known = (m.name.as_str(), m.units.as_str(), m.gravity, m.table_speed, m.period);
     let model = ("relaxation-oscillator", "normalized", 1.0, 1.0, 2.0);
-    ensure!(known == model, "model {m:?}: this checker knows {model:?}");
+    ensure!(
+        known == model,
+        "model (name {:?}, units {:?}, gravity {}, table_speed {}, period {}): this checker knows \
+         the relaxation-oscillator in normalized units (gravity 1, table_speed 1, period 2)",
+        m.name,
+        m.units,
+        m.gravity,
+        m.table_speed,
+        m.period
+    );
     let d = &c.display_units;
     let positive = |x: f64| x.is_finite() && x > 0.0;
-    ensure!(positive(d.gravity) && positive(d.table_speed), "display_units {d:?} are not positive");
+    ensure!(
+        positive(d.gravity) && positive(d.table_speed),
+        "display_units gravity {} and table_speed {} must be positive",
+        d.gravity,
+        d.table_speed
+    );
     let [lo, hi] = c.alpha_range;
     ensure!(
         0.0 <= lo && lo <= hi && hi < 1.0,

@@ -85,7 +85,6 @@ impl Claim for Attraction {
 
 /// A tile refuted by a certified periodic orbit in R.
 fn refuted_by(orbit: periodic_orbit::PeriodicOrbit) -> TileProof {
-    let first = orbit.states[0];
     TileProof {
         covers: Vec::new(),
         parameters: Some(orbit.to_json()),
@@ -94,8 +93,8 @@ fn refuted_by(orbit: periodic_orbit::PeriodicOrbit) -> TileProof {
                 "every orbit from R enters 𝒦 (refuted: a certified period-{} orbit e_{} lies in R)",
                 orbit.period, orbit.period
             ),
-            lhs: [first.lo[0], first.hi[0]],
-            rhs: [first.lo[1], first.hi[1]],
+            lhs: [f64::NAN; 2],
+            rhs: [f64::NAN; 2],
         }],
         refuted: true,
     }
@@ -298,8 +297,8 @@ impl Graph {
         let alpha = self.k.alpha;
         let (h1, v1) = chart.image(a, v, alpha).ok_or_else(|| Violation {
             inequality: "a chart with a branch of f̄".into(),
-            lhs: [0.0, 0.0],
-            rhs: [0.0, 0.0],
+            lhs: [f64::NAN; 2],
+            rhs: [f64::NAN; 2],
         })?;
         if h1.is_empty() || v1.is_empty() {
             return Err(Violation {
@@ -621,8 +620,8 @@ impl Graph {
                     inequality: format!(
                         "orbits from the box enter 𝒦 (the box lies on a cycle of the box graph; {why})"
                     ),
-                    lhs: [bx.lo[0], bx.hi[0]],
-                    rhs: [bx.lo[1], bx.hi[1]],
+                    lhs: [f64::NAN; 2],
+                    rhs: [f64::NAN; 2],
                 },
             };
             covers[ci].tree.failures.push(FailedLeaf {

@@ -77,7 +77,10 @@ pub fn check(bytes: &[u8]) -> Result<Checked, (bool, String)> {
         .map_err(|e| (true, format!("malformed puck certificate: {e}")))?;
     let reject = |e: String| (false, e);
     let model = Model { name: "puck".into(), units: "normalized".into(), gravity: 1.0 };
-    ensure_or(c.model == model, format!("model {:?}: this checker knows {model:?}", c.model))
+    ensure_or(c.model == model, format!(
+            "model (name {:?}, units {:?}, gravity {}): this checker knows the puck in normalized units (gravity 1)",
+            c.model.name, c.model.units, c.model.gravity
+        ))
         .map_err(reject)?;
     let g = c.display_units.gravity;
     ensure_or(g.is_finite() && g > 0.0, format!("display_units gravity {g} is not positive"))
