@@ -345,21 +345,59 @@ fn leaves_with_false_letters() {
     );
 }
 
+/// Sets the energy-loss bound to `settings`, with the statement that goes with it (`symbol`
+/// in place of ΔE_sup(α)), so that only the bound itself is under test.
+fn set_bound(v: &mut Value, settings: Value, symbol: &str) {
+    let c = claim(v, "energy-loss");
+    c["settings"] = settings;
+    let statement = c["statement"]
+        .as_str()
+        .unwrap()
+        .replace("ΔE_sup(α)", symbol);
+    c["statement"] = json!(statement);
+}
+
+#[test]
+fn statements_must_be_the_claims() {
+    let full = &base().full;
+    let m = mutated(full, |v| {
+        claim(v, "invariance")["statement"] = json!("anything")
+    });
+    rejected("another statement", 1, "statement differs", &m);
+    let m = mutated(full, |v| {
+        claim(v, "energy-loss")["settings"] = json!({"bound": {"kind": "value", "value": -0.1}})
+    });
+    rejected(
+        "a bound the statement does not name",
+        1,
+        "statement differs",
+        &m,
+    );
+}
+
 #[test]
 fn stronger_bounds() {
     let full = &base().full;
     let m = mutated(full, |v| {
-        claim(v, "energy-loss")["settings"] = json!({"bound": {"kind": "value", "value": -0.6}})
+        set_bound(
+            v,
+            json!({"bound": {"kind": "value", "value": -0.6}}),
+            "-0.6",
+        )
     });
     rejected("value below the supremum", 1, "B(α) fails", &m);
     let m = mutated(full, |v| {
-        claim(v, "energy-loss")["settings"] = json!({"bound": {"kind": "paper"}})
+        set_bound(v, json!({"bound": {"kind": "paper"}}), "ΔE_sup,paper(α)")
     });
     rejected("paper bound", 1, "fails", &m);
     for not_a_loss in [0.0, 1e300] {
         let m = mutated(full, |v| {
-            claim(v, "energy-loss")["settings"] =
-                json!({"bound": {"kind": "value", "value": not_a_loss}})
+            let symbol = format!("{not_a_loss}");
+            set_bound(
+                v,
+                json!({"bound": {"kind": "value", "value": not_a_loss}}),
+                &symbol,
+            )
         });
         rejected("a bound that is no loss", 1, "B(α) < 0", &m);
     }
@@ -382,9 +420,12 @@ fn stronger_bounds() {
         &m,
     );
     let weaker = mutated(full, |v| {
-        let c = claim(v, "energy-loss");
-        c["settings"] = json!({"bound": {"kind": "value", "value": -0.1}});
-        c["consequences"]["loss_per_impact_at_least"] = json!(0.1);
+        set_bound(
+            v,
+            json!({"bound": {"kind": "value", "value": -0.1}}),
+            "-0.1",
+        );
+        claim(v, "energy-loss")["consequences"]["loss_per_impact_at_least"] = json!(0.1);
     });
     let s = impactcheck::check_bytes(&weaker).expect("a weaker negative bound is still true");
     assert_eq!(s.claims[0].name, "energy-loss (ΔE ≤ -0.1)");

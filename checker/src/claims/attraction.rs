@@ -81,6 +81,13 @@ impl TileRules for Refuted {
 }
 
 impl ClaimKind for Attraction {
+    fn statement(&self) -> String {
+        "every orbit that starts in R enters K(alpha) within N returns, and K(alpha) is \
+         invariant and contracting, for every alpha in the tile; with energy-loss and invariance \
+         this makes e1 globally asymptotically stable on A (∀ b̄ ∈ R ∃ n ≤ N: f̄ⁿ(b̄) ∈ 𝒦)"
+            .into()
+    }
+
     fn covers(&self) -> &'static [CoverSpec] {
         &[
             (Chart::Sampled, b"oc", false),

@@ -94,6 +94,13 @@ impl Rules {
 }
 
 impl ClaimKind for Contraction {
+    fn statement(&self) -> String {
+        "K(alpha) = {b in A : max(|b1 - e1_1|, c |b2 - e1_2|) <= rho} lies in beta1 and R, \
+         f(K) is contained in K, and f is a contraction on K with factor lambda < 1 in the norm \
+         max(|x|, c|y|) (𝒦 ⊆ β1 ∩ R, f̄(𝒦) ⊆ 𝒦, ‖Df̄‖_c ≤ λ < 1)"
+            .into()
+    }
+
     fn covers(&self) -> &'static [CoverSpec] {
         &[(Chart::Sampled, b"oc", false)]
     }

@@ -109,6 +109,18 @@ struct Consequences {
 }
 
 impl ClaimKind for EnergyLoss {
+    fn statement(&self) -> String {
+        let b = match self.0 {
+            Bound::Supremum => "ΔE_sup(α)".to_string(),
+            Bound::Paper => "ΔE_sup,paper(α)".to_string(),
+            Bound::Value(x) => format!("{x}"),
+        };
+        format!(
+            "every state of beta1 outside R loses energy at its impact: for all alpha in the tile \
+             and all b in beta1 \\ R, dE(b) = E(f1(b)) - E(b) <= {b} (ΔE(b̄) ≤ {b} on β1 ∖ R)"
+        )
+    }
+
     fn covers(&self) -> &'static [CoverSpec] {
         &[(Chart::Impact, b"obm", false)]
     }

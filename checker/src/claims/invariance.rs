@@ -33,6 +33,12 @@ pub fn new(settings: &RawValue) -> Result<Box<dyn ClaimKind>, String> {
 struct Rules(Consts);
 
 impl ClaimKind for Invariance {
+    fn statement(&self) -> String {
+        "R is invariant: for all alpha in the tile, f(R) is contained in R, where \
+         R = {b in A : E(b) <= E_c(alpha)}, E_c = (1+alpha)/(1-alpha)^2 (f̄(R) ⊆ R)"
+            .into()
+    }
+
     fn covers(&self) -> &'static [CoverSpec] {
         &[(Chart::Impact, b"ob", false), (Chart::Flight, b"f", false), (Chart::Rising, b"f", false)]
     }

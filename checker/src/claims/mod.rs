@@ -91,6 +91,9 @@ pub trait TileRules {
 
 /// One claim.
 pub trait ClaimKind {
+    /// The claim's statement in words and symbols, exactly as a certificate must carry it
+    /// (`proofs/certificate-format.md`), so that the text a reader sees is the claim checked.
+    fn statement(&self) -> String;
     /// The covers every certified tile has, in order.
     fn covers(&self) -> &'static [CoverSpec];
     /// Whether a failed tile may list only the first few covers.
@@ -183,6 +186,17 @@ pub fn check_claim(
     stats: &mut Stats,
 ) -> Result<ClaimSummary, String> {
     let kind = kind(&claim.name, &claim.settings)?;
+    let expected = kind.statement();
+    if claim.statement != expected {
+        let at = claim.statement.chars().zip(expected.chars()).take_while(|(a, b)| a == b).count();
+        let from = |s: &str| s.chars().skip(at.saturating_sub(20)).take(60).collect::<String>();
+        return Err(format!(
+            "statement differs from this claim's with these settings at character {at}: \
+             …{:?}… where the claim reads …{:?}…",
+            from(&claim.statement),
+            from(&expected)
+        ));
+    }
     let tiles = &claim.tiles;
     let (first, last) = match (tiles.first(), tiles.last()) {
         (Some(f), Some(l)) => (f, l),
