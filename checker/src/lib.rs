@@ -277,9 +277,10 @@ fn check_certificate(
 const USAGE: &str = "usage: impactcheck CERTIFICATE.json...
 
 Re-validates certificates (format version 1: the relaxation oscillator and the puck juggler)
-without trusting the prover: every
-tree is re-derived from its root and every leaf of every certified tile is re-proved with
-MPFR interval arithmetic. Prints one line per valid certificate; stops at the first problem.
+without trusting the prover: every tree is re-derived from its root, every leaf of every
+certified tile is re-proved with MPFR interval arithmetic (128 bits, outward rounding), and
+every listed counterexample and periodic orbit is re-checked. Prints one line per valid
+certificate; stops at the first problem.
 
 Exit codes: 0 all valid; 1 a certificate is rejected (the message names the claim, tile,
 cover, tree path and inequality); 2 unreadable, malformed, too large (64 MiB), unknown format
