@@ -33,7 +33,17 @@ fn prove(extra: &[&str]) -> Vec<u8> {
         "prover {extra:?}: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    std::fs::read(dir.path().join("puck_0.7_11_31.json")).unwrap()
+    // The one certificate written (a box run has its own name).
+    let files: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(files.len(), 1, "{files:?}");
+    let name = files[0].file_name().unwrap().to_str().unwrap().to_string();
+    let boxed = extra.contains(&"--alpha-range");
+    assert_eq!(name.contains("_box_"), boxed, "{name}");
+    assert!(name.starts_with("puck_0.7_11_31"), "{name}");
+    std::fs::read(&files[0]).unwrap()
 }
 
 struct Base {

@@ -155,6 +155,20 @@ fn the_papers_u_star_is_refuted() {
         line.contains("FAILED") && line.contains("refuted"),
         "{line}"
     );
+    // It says plainly that the paper's u* gives no fixed point, with the nonzero residual, and
+    // does not call w* "its only fixed point" in the same breath; zeros carry no sign.
+    assert!(
+        line.contains("the paper's u* = ([-2.000000e0, -2.000000e0], ")
+            && line.contains("does not give a fixed point")
+            && line.contains("× [-1.774802e1, -1.774801e1] ×")
+            && line.contains("certified nonzero in z and ż"),
+        "{line}"
+    );
+    assert!(!line.contains("only fixed point"), "{line}");
+    assert!(
+        !out.contains("-0.000000e0") && !out.contains("-0e"),
+        "{out}"
+    );
     let c = certificate(dir.path());
     assert_eq!(c["claims"][0]["status"], "failed");
     assert!(!c["claims"][0]["refuted_components"]
@@ -172,6 +186,21 @@ fn a_spectrum_outside_the_disk_fails_and_is_refuted() {
     let line = out.lines().find(|l| l.starts_with("spectrum")).unwrap();
     assert!(
         line.contains("FAILED") && line.contains("refuted"),
+        "{line}"
+    );
+    // What failed comes first, not a bound that reads like the claim.
+    let what = line["spectrum".len()..]
+        .trim_start()
+        .trim_start_matches("FAILED")
+        .trim_start();
+    assert!(
+        what.starts_with(
+            "not inside the unit disk (refuted): A + BK has a real eigenvalue in (1, 1.50000"
+        ),
+        "{line}"
+    );
+    assert!(
+        line.contains("the requested pole 1.5 is outside the disk"),
         "{line}"
     );
     assert!(out
@@ -200,30 +229,76 @@ fn complex_conjugate_poles_are_placed_and_certified() {
 
 #[test]
 fn controllability_is_certified_over_a_parameter_box() {
-    let o = run(&[
+    let dir = tempfile::tempdir().unwrap();
+    // The point run first: the box run must not overwrite its certificate.
+    assert_eq!(example(dir.path(), &[]).status.code(), Some(0));
+    let point = std::fs::read(dir.path().join("puck_0.7_11_31.json")).unwrap();
+    let boxed = [
         "--alpha-range",
         "0.05,0.95",
         "--x-range",
         "5,20",
         "--apex-range",
         "10,40",
-        "--no-certificate",
-        "--format",
-        "json",
-        "--max-boxes",
-        "2048",
-        "--bisection-steps",
-        "0",
-    ]);
+    ];
+    let mut args = boxed.to_vec();
+    args.extend_from_slice(&["--format", "json"]);
+    let o = example(dir.path(), &args);
+    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
     let s: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(s["controllable"], true, "{}", stdout(&o));
+    let b = &s["controllability_over_box"];
+    assert_eq!(
+        b["parameter_box"],
+        serde_json::json!({"alpha": [0.05, 0.95], "x": [5.0, 20.0], "h": [10.0, 40.0]})
+    );
+    assert_eq!(b["certified"], true);
+    assert!(b["parameter_boxes"].as_u64().unwrap() > 1000, "{b}");
+    assert_eq!(b["failed_parameter_boxes"], 0);
+    let name = "puck_0.7_11_31_box_0.05-0.95_5-20_10-40.json";
+    assert!(
+        s["certificate"].as_str().unwrap().ends_with(name),
+        "{}",
+        s["certificate"]
+    );
+    assert!(
+        std::fs::read(dir.path().join("puck_0.7_11_31.json")).unwrap() == point,
+        "the box run overwrote the point run's certificate"
+    );
+    let c: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join(name)).unwrap()).unwrap();
+    let over = &c["claims"][2]["over_box"];
+    assert_eq!(over["parameter_box"], b["parameter_box"]);
+    assert_eq!(over["leaves"], b["parameter_boxes"]);
+    // The text report states the box and its result on a line of its own.
+    let mut args = boxed.to_vec();
+    args.push("--no-certificate");
+    let out = stdout(&example(dir.path(), &args));
+    let line = out
+        .lines()
+        .find(|l| l.starts_with("parameter box"))
+        .unwrap_or_else(|| panic!("no parameter-box line in\n{out}"));
+    assert!(
+        line.contains("certified")
+            && line.contains("α ∈ [0.05, 0.95], x* ∈ [5, 20], h ∈ [10, 40]")
+            && line.contains(&format!("all {} parameter boxes", over["leaves"])),
+        "{line}"
+    );
+    let control = out
+        .lines()
+        .find(|l| l.starts_with("controllability"))
+        .unwrap();
+    assert!(
+        control.contains("at the point and over the whole parameter box"),
+        "{control}"
+    );
 }
 
 #[test]
 fn bad_input_is_rejected_with_one_line_and_nothing_written() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path().to_str().unwrap();
-    let cases: [&[&str]; 13] = [
+    let cases: [&[&str]; 18] = [
         &["--alpha", "1.2"],
         &["--alpha", "0"],
         &["--alpha", "NaN"],
@@ -237,6 +312,12 @@ fn bad_input_is_rejected_with_one_line_and_nothing_written() {
         &["--alpha-range", "0.9,0.1"],
         &["--plane", "1,2,3"],
         &["--gravity", "-9.81"],
+        // The sweep's grid without --sweep, and what the sweep would ignore.
+        &["--sweep-ratios", "0.5,1"],
+        &["--sweep-alphas", "0.7"],
+        &["--sweep", "--alpha-range", "0.1,0.2"],
+        &["--sweep", "--plane", "0,30,-20,50"],
+        &["--sweep", "--sweep-alphas", "1.5"],
     ];
     for args in cases {
         let mut all = vec!["--out", d];
@@ -283,6 +364,8 @@ fn help_explains_units_and_defaults() {
     assert!(h.contains("normalized units g = 1"));
     assert!(h.contains("[0, 2x*] × [−h/2, 3h/2]"));
     assert!(h.contains("--sweep"));
+    assert!(h.contains("puck_<α>_<x*>_<h>_box_<αlo>-<αhi>_<xlo>-<xhi>_<hlo>-<hhi>.json"));
+    assert!(h.contains("only with --sweep"));
 }
 
 /// Re-checks a certificate from its JSON alone, following `proofs/puck-certificate-format.md`

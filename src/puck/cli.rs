@@ -5,7 +5,8 @@
 use super::analysis::{self, Analysis, Settings};
 use super::containment::Plane;
 use super::poles::{format_pole, parse_pole, Pole};
-use super::task::{ParamBox, Task, UStar};
+use super::show;
+use super::task::{self, ParamBox, Task, UStar};
 use crate::cli::Format;
 use crate::error::Error;
 use crate::prover::Progress;
@@ -124,7 +125,10 @@ pub struct PuckArgs {
     pub bisection_steps: u32,
 
     /// Directory the certificate (and the sweep's table and plot) go to, created if missing.
-    /// The certificate is puck_<α>_<x*>_<h>.json.
+    /// The certificate of a task point is puck_<α>_<x*>_<h>.json; with a parameter box
+    /// (--alpha-range, --x-range, --apex-range) it is
+    /// puck_<α>_<x*>_<h>_box_<αlo>-<αhi>_<xlo>-<xhi>_<hlo>-<hhi>.json, so a box run never
+    /// overwrites the point run's certificate. An existing file of that name is replaced.
     #[arg(long, value_name = "DIR", default_value = ".")]
     pub out: PathBuf,
 
@@ -140,20 +144,26 @@ pub struct PuckArgs {
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
 
-    /// Map the task plane instead: certified ż half-width over a grid of (x*/h, α), for the
-    /// --poles spectrum and for the best of a small search of spectra; writes
-    /// puck_sweep.csv and puck_sweep.svg/.png into --out.
+    /// Map the task plane instead: certified ż half-width over a grid of (x*/h, α) with
+    /// h = --apex, for the --poles spectrum and for the best of a small search of spectra;
+    /// writes puck_sweep.csv and puck_sweep.svg/.png into --out (no certificate). The grid
+    /// replaces --alpha and --x; a parameter box or --plane cannot be given with it.
     #[arg(long)]
     pub sweep: bool,
 
-    /// Grid values of x*/h for --sweep.
-    #[arg(long, value_name = "LIST", default_value = "0.1,0.25,0.5,1,2")]
-    pub sweep_ratios: String,
+    /// Grid values of x*/h for --sweep (only with --sweep) [default: 0.1,0.25,0.5,1,2].
+    #[arg(long, value_name = "LIST")]
+    pub sweep_ratios: Option<String>,
 
-    /// Grid values of α for --sweep.
-    #[arg(long, value_name = "LIST", default_value = "0.3,0.5,0.7,0.9")]
-    pub sweep_alphas: String,
+    /// Grid values of α for --sweep (only with --sweep) [default: 0.3,0.5,0.7,0.9].
+    #[arg(long, value_name = "LIST")]
+    pub sweep_alphas: Option<String>,
 }
+
+/// The default grid of x*/h of `--sweep`.
+pub const SWEEP_RATIOS: &str = "0.1,0.25,0.5,1,2";
+/// The default grid of α of `--sweep`.
+pub const SWEEP_ALPHAS: &str = "0.3,0.5,0.7,0.9";
 
 /// Parses `--poles`: four poles, real (`0.3`) or complex (`0.3+0.2i`, with its conjugate).
 pub fn parse_poles(s: &str) -> Result<[Pole; 4], Error> {
@@ -254,9 +264,12 @@ pub struct Request {
     pub gravity: f64,
     /// Certificate path.
     pub out: Option<PathBuf>,
-    /// Whether the default plane was used (for the sweep, which rescales it per task).
-    pub default_plane: bool,
+    /// The grid of `--sweep`, if it was asked for.
+    pub sweep: Option<SweepGrid>,
 }
+
+/// The grid of `--sweep`: the values of x*/h and the values of α.
+pub type SweepGrid = (Vec<f64>, Vec<f64>);
 
 /// The default plane [0, 2x*] × [−h/2, 3h/2].
 pub fn default_plane(x: f64, h: f64) -> Plane {
@@ -266,6 +279,76 @@ pub fn default_plane(x: f64, h: f64) -> Plane {
     }
 }
 
+/// The certificate's file name: `puck_<α>_<x*>_<h>.json` for a task point, with
+/// `_box_<αlo>-<αhi>_<xlo>-<xhi>_<hlo>-<hhi>` before `.json` when a parameter box is certified
+/// too (every number in its shortest round-trip form, `show::exact`; all are positive, so `-`
+/// separates them unless one needs an exponent).
+pub fn certificate_name(t: &Task, param_box: Option<&ParamBox>) -> String {
+    let e = show::exact;
+    let point = format!("puck_{}_{}_{}", e(t.alpha), e(t.x), e(t.h));
+    match param_box {
+        None => format!("{point}.json"),
+        Some(p) => format!(
+            "{point}_box_{}-{}_{}-{}_{}-{}.json",
+            e(p.lo[0]),
+            e(p.hi[0]),
+            e(p.lo[1]),
+            e(p.hi[1]),
+            e(p.lo[2]),
+            e(p.hi[2])
+        ),
+    }
+}
+
+fn parse_sweep(a: &PuckArgs) -> Result<Option<SweepGrid>, Error> {
+    if !a.sweep {
+        for (flag, given) in [
+            ("--sweep-ratios", a.sweep_ratios.is_some()),
+            ("--sweep-alphas", a.sweep_alphas.is_some()),
+        ] {
+            if given {
+                return Err(Error::input(format!(
+                    "{flag} sets the grid of --sweep and is used only with it (add --sweep, or drop {flag})"
+                )));
+            }
+        }
+        return Ok(None);
+    }
+    for (flag, given) in [
+        ("--alpha-range", a.alpha_range.is_some()),
+        ("--x-range", a.x_range.is_some()),
+        ("--apex-range", a.apex_range.is_some()),
+    ] {
+        if given {
+            return Err(Error::input(format!(
+                "{flag} cannot be used with --sweep (the sweep maps the containment claim over its grid; certify a parameter box without --sweep)"
+            )));
+        }
+    }
+    if a.plane.is_some() {
+        return Err(Error::input(
+            "--plane cannot be used with --sweep (the sweep uses the default plane [0, 2x*] × [−h/2, 3h/2] of each grid task)",
+        ));
+    }
+    let ratios = parse_list(
+        "--sweep-ratios",
+        a.sweep_ratios.as_deref().unwrap_or(SWEEP_RATIOS),
+    )?;
+    let alphas = parse_list(
+        "--sweep-alphas",
+        a.sweep_alphas.as_deref().unwrap_or(SWEEP_ALPHAS),
+    )?;
+    if let Some(&q) = ratios.iter().find(|&&q| q <= 0.0) {
+        return Err(Error::input(format!(
+            "--sweep-ratios: x*/h must be positive, got {q}"
+        )));
+    }
+    for &al in &alphas {
+        check_alpha("--sweep-alphas", al)?;
+    }
+    Ok(Some((ratios, alphas)))
+}
+
 /// Checks the command line.
 pub fn parse_request(a: &PuckArgs) -> Result<Request, Error> {
     check_alpha("--alpha", a.alpha)?;
@@ -273,6 +356,7 @@ pub fn parse_request(a: &PuckArgs) -> Result<Request, Error> {
     check_positive("--apex", a.apex)?;
     check_positive("--gravity", a.gravity)?;
     let poles = parse_poles(&a.poles)?;
+    let sweep = parse_sweep(a)?;
     let plane = match &a.plane {
         None => default_plane(a.x, a.apex),
         Some(s) => {
@@ -347,10 +431,8 @@ pub fn parse_request(a: &PuckArgs) -> Result<Request, Error> {
         x: a.x,
         h: a.apex,
     };
-    let out = (!a.no_certificate).then(|| {
-        a.out
-            .join(format!("puck_{}_{}_{}.json", a.alpha, a.x, a.apex))
-    });
+    let out = (!a.no_certificate && sweep.is_none())
+        .then(|| a.out.join(certificate_name(&task, param_box.as_ref())));
     Ok(Request {
         task,
         settings: Settings {
@@ -369,16 +451,8 @@ pub fn parse_request(a: &PuckArgs) -> Result<Request, Error> {
         },
         gravity: a.gravity,
         out,
-        default_plane: a.plane.is_none(),
+        sweep,
     })
-}
-
-fn fmt_iv(x: crate::interval::I) -> String {
-    if x.is_empty() {
-        "∅".into()
-    } else {
-        format!("[{:.6e}, {:.6e}]", x.inf(), x.sup())
-    }
 }
 
 fn status(ok: bool) -> &'static str {
@@ -389,22 +463,239 @@ fn status(ok: bool) -> &'static str {
     }
 }
 
+/// The state components, for naming them.
+const COMPONENTS: [&str; 4] = ["x", "z", "ẋ", "ż"];
+
+/// "a", "a and b", "a, b and c".
+fn and_list(items: &[String]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} and {last}", init.join(", ")),
+    }
+}
+
+/// "α ∈ [lo, hi], x* ∈ [lo, hi], h ∈ [lo, hi]" (a side of zero width as "α = v").
+fn describe_box(p: &ParamBox) -> String {
+    ["α", "x*", "h"]
+        .iter()
+        .enumerate()
+        .map(|(d, name)| {
+            if p.lo[d] == p.hi[d] {
+                format!("{name} = {}", show::exact(p.lo[d]))
+            } else {
+                format!(
+                    "{name} ∈ [{}, {}]",
+                    show::exact(p.lo[d]),
+                    show::exact(p.hi[d])
+                )
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The fixed-point line's text after the status.
+fn fixed_point_text(r: &Request, a: &Analysis) -> String {
+    let fp = &a.fixed_point;
+    let u = format!("({}, {})", show::iv(fp.u_star[0]), show::iv(fp.u_star[1]));
+    let half_width = fp
+        .krawczyk
+        .as_ref()
+        .map(|k| format!("{:.1e}", 0.5 * (k.x[0][1] - k.x[0][0])));
+    let residual = fp
+        .residual
+        .iter()
+        .map(|&x| show::iv(x))
+        .collect::<Vec<_>>()
+        .join(" × ");
+    match r.settings.u_star {
+        UStar::Derived => match half_width {
+            Some(hw) => format!(
+                "u* = {u}; Krawczyk box of the closed loop (half-width {hw}): w* is its only fixed point there"
+            ),
+            None => format!(
+                "u* = {u}; not proved: no Krawczyk box of the closed loop passed (it needs the spectrum claim's gain K), and f(w*, u*) − w* ∈ {residual} alone proves no equality"
+            ),
+        },
+        UStar::Paper => {
+            let derived = half_width.map_or(String::new(), |hw| {
+                let d = task::u_star(
+                    crate::interval::pt(a.task.alpha),
+                    crate::interval::pt(a.task.h),
+                    UStar::Derived,
+                );
+                format!(
+                    "; the derived u* = ({}, {}) does fix w*, proved by a Krawczyk box of the closed loop, half-width {hw}",
+                    show::iv(d[0]),
+                    show::iv(d[1])
+                )
+            });
+            if fp.refuted.is_empty() {
+                format!(
+                    "the paper's u* = {u} is not proved to give a fixed point, nor refuted: f(w*, u*) − w* ∈ {residual} contains 0{derived}"
+                )
+            } else {
+                let names: Vec<String> = fp
+                    .refuted
+                    .iter()
+                    .map(|&i| COMPONENTS[i].to_string())
+                    .collect();
+                format!(
+                    "the paper's u* = {u} does not give a fixed point: f(w*, u*) − w* ∈ {residual} is certified nonzero in {} (refuted){derived}",
+                    and_list(&names)
+                )
+            }
+        }
+    }
+}
+
+/// The controllability line's text after the status, and the parameter-box line (if any).
+fn controllability_text(a: &Analysis) -> (String, Option<String>) {
+    let c = &a.controllability;
+    let point_ok = !c.minor.is_empty() && !c.minor.contains(0.0);
+    let kappa = c.conditioning.map_or("not enclosed".into(), |k| {
+        format!(
+            "[{}, {}]",
+            show::lower(k.kappa[0], 10),
+            show::upper(k.kappa[1], 10)
+        )
+    });
+    let details = format!(
+        "det(B, A²B) ∈ {} (paper's closed form {}: {}); paper's (B, A²B) wrong in {}; κ(C) ∈ {kappa}",
+        show::iv(c.minor),
+        show::iv(c.paper_determinant),
+        if super::jacobian::proved_apart(c.minor, c.paper_determinant) {
+            "refuted"
+        } else {
+            "consistent"
+        },
+        show::count(c.paper_matrix_wrong.len() as u64, "entry", "entries"),
+    );
+    let Some((p, tr)) = &c.over_box else {
+        return (details, None);
+    };
+    let scope = match (point_ok, tr.certified()) {
+        (true, true) => "rank C = 4 at the point and over the whole parameter box (next line)",
+        (true, false) => {
+            "rank C = 4 at the point, not proved over the whole parameter box (next line)"
+        }
+        (false, _) => "rank C = 4 not proved at the point",
+    };
+    let what = format!("det(B, A²B) ≠ 0 for every {}", describe_box(p));
+    let boxes = show::count(tr.leaves, "parameter box", "parameter boxes");
+    let line = if tr.certified() && tr.leaves == 1 {
+        format!("{what}: proved on the box itself (1 parameter box, in (α, x*/(2h)))")
+    } else if tr.certified() {
+        format!("{what}: proved on all {boxes} of its cover in (α, x*/(2h))")
+    } else {
+        let first = tr.failures.first().map_or(String::new(), |f| {
+            format!(
+                "; e.g. α ∈ [{}, {}], x*/(2h) ∈ [{}, {}]: det ∈ {}",
+                show::num(f.bx.lo[0]),
+                show::num(f.bx.hi[0]),
+                show::num(f.bx.lo[1]),
+                show::num(f.bx.hi[1]),
+                show::iv(crate::interval::iv(f.violation.lhs[0], f.violation.lhs[1]))
+            )
+        });
+        format!(
+            "{what}: not proved on {} of the {boxes} of its cover in (α, x*/(2h)){first}",
+            tr.failed
+        )
+    };
+    (format!("{scope}; at the point: {details}"), Some(line))
+}
+
+/// The spectrum line's text after the status.
+fn spectrum_text(r: &Request, sp: &super::analysis::Spectrum) -> String {
+    let k =
+        sp.k.iter()
+            .map(|row| {
+                format!(
+                    "[{}]",
+                    row.iter()
+                        .map(|&x| show::approx(x, 6))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(", ");
+    let tail = format!(
+        "K = [{k}] (normalized units; eigenvector condition {:.3e})",
+        sp.eigenvector_condition
+    );
+    if sp.certified() {
+        let rho = sp.bound.as_ref().map_or(1.0, |b| b.rho);
+        return format!("ρ(A + BK) < {}; {tail}", show::upper(rho, 9));
+    }
+    let outside: Vec<String> = r
+        .settings
+        .poles
+        .iter()
+        .filter(|p| p[0].hypot(p[1]) >= 1.0)
+        .map(|&p| format_pole(p))
+        .collect();
+    let asked = match outside.len() {
+        0 => String::new(),
+        1 => format!("; the requested pole {} is outside the disk", outside[0]),
+        _ => format!(
+            "; the requested poles {} are outside the disk",
+            and_list(&outside)
+        ),
+    };
+    let bound = sp.bound.as_ref().map(|b| show::upper(b.rho, 7));
+    let what = match (sp.refuted, &bound) {
+        (Some((t, v)), b) => {
+            let (det, range) = match (t > 0.0, b) {
+                (true, Some(b)) => ("det(I − A_cl)", format!("in (1, {b})")),
+                (true, None) => ("det(I − A_cl)", "greater than 1".into()),
+                (false, Some(b)) => ("det(−I − A_cl)", format!("in (−{b}, −1)")),
+                (false, None) => ("det(−I − A_cl)", "less than −1".into()),
+            };
+            format!(
+                "not inside the unit disk (refuted): A + BK has a real eigenvalue {range} — {det} ∈ {} < 0{}{asked}",
+                show::iv(v),
+                b.as_ref()
+                    .map_or(String::new(), |b| format!(" and ρ(A + BK) < {b}"))
+            )
+        }
+        (None, Some(b)) => format!(
+            "not certified inside the unit disk: only ρ(A + BK) < {b} is proved, and no eigenvalue is certified outside it{asked}"
+        ),
+        (None, None) => format!(
+            "not certified inside the unit disk: no bound on ρ(A + BK) was proved{asked}"
+        ),
+    };
+    format!("{what}; {tail}")
+}
+
 /// The human-readable report.
 pub fn text(r: &Request, a: &Analysis, doc: &serde_json::Value) -> String {
     let mut s = String::new();
     let t = a.task;
     let zd = (2.0 * t.h).sqrt();
+    let pl = &r.settings.plane;
     let _ = writeln!(
         s,
         "puck juggler: α = {}, x* = {}, h = {} (ż* = −{:.6} in normalized units g = 1; display g = {}); plane x ∈ [{}, {}], z ∈ [{}, {}]",
-        t.alpha, t.x, t.h, zd, r.gravity, r.settings.plane.x[0], r.settings.plane.x[1], r.settings.plane.z[0], r.settings.plane.z[1]
+        show::exact(t.alpha),
+        show::exact(t.x),
+        show::exact(t.h),
+        zd,
+        show::exact(r.gravity),
+        show::num(pl.x[0]),
+        show::num(pl.x[1]),
+        show::num(pl.z[0]),
+        show::num(pl.z[1])
     );
     if r.gravity != 1.0 {
         let sg = r.gravity.sqrt();
         let _ = writeln!(
             s,
             "in your units (g = {}): ż* = −{:.6}, u₁* = {:.6} (flight time), u₂* = {:.6}; multiply normalized velocities by √g = {:.6}, divide normalized times by it",
-            r.gravity,
+            show::exact(r.gravity),
             zd * sg,
             2.0 * zd / sg,
             (1.0 - t.alpha) / (1.0 + t.alpha) * zd * sg,
@@ -413,36 +704,12 @@ pub fn text(r: &Request, a: &Analysis, doc: &serde_json::Value) -> String {
     }
     let claims = doc["claims"].as_array().cloned().unwrap_or_default();
     let st = |i: usize| claims.get(i).is_some_and(|c| c["status"] == "certified");
-    let fp = &a.fixed_point;
-    let krawczyk = fp.krawczyk.as_ref().map_or(
-        "no Krawczyk box of the closed loop".into(),
-        |k| {
-            format!(
-                "Krawczyk box of the closed loop (half-width {:.1e}): w* is its only fixed point there",
-                0.5 * (k.x[0][1] - k.x[0][0])
-            )
-        },
-    );
     let _ = writeln!(
         s,
-        "{:<16} {:<10} u* = ({}, {}); {krawczyk}{}",
+        "{:<16} {:<10} {}",
         "fixed-point",
         status(st(0)),
-        fmt_iv(fp.u_star[0]),
-        fmt_iv(fp.u_star[1]),
-        if fp.refuted.is_empty() {
-            String::new()
-        } else {
-            format!(
-                " — this u* is refuted: f(w*, u*) − w* ∈ {} excludes 0 in component(s) {:?}",
-                fp.residual
-                    .iter()
-                    .map(|&x| fmt_iv(x))
-                    .collect::<Vec<_>>()
-                    .join(" × "),
-                fp.refuted.iter().map(|i| i + 1).collect::<Vec<_>>()
-            )
-        }
+        fixed_point_text(r, a)
     );
     let d: Vec<String> = a
         .jacobian_discrepancies
@@ -453,58 +720,45 @@ pub fn text(r: &Request, a: &Analysis, doc: &serde_json::Value) -> String {
                 d.matrix,
                 d.row,
                 d.col,
-                fmt_iv(d.ad),
-                fmt_iv(d.paper)
+                show::iv(d.ad),
+                show::iv(d.paper)
             )
         })
         .collect();
     let _ = writeln!(
         s,
-        "{:<16} {:<10} A, B by AD over intervals; paper differs in {}",
+        "{:<16} {:<10} A, B by AD over intervals; {}",
         "jacobians",
         status(st(1)),
         if d.is_empty() {
-            "no entry".into()
+            "no entry of the paper's A, B is proved different".into()
         } else {
-            d.join("; ")
+            format!("paper differs in {}", d.join("; "))
         }
     );
-    let c = &a.controllability;
+    let (control, over_box) = controllability_text(a);
     let _ = writeln!(
         s,
-        "{:<16} {:<10} det(B, A²B) ∈ {} (paper's closed form {}: {}); paper's (B, A²B) wrong in {} entries; κ(C) ∈ {}{}",
+        "{:<16} {:<10} {control}",
         "controllability",
-        status(st(2)),
-        fmt_iv(c.minor),
-        fmt_iv(c.paper_determinant),
-        if super::jacobian::proved_apart(c.minor, c.paper_determinant) {
-            "refuted"
-        } else {
-            "consistent"
-        },
-        c.paper_matrix_wrong.len(),
-        c.conditioning.map_or("not enclosed".into(), |k| format!("[{:.6}, {:.6}]", k.kappa[0], k.kappa[1])),
-        c.over_box.as_ref().map_or(String::new(), |(p, tr)| format!(
-            "; parameter box α ∈ [{}, {}], x* ∈ [{}, {}], h ∈ [{}, {}]: {} ({} leaves{})",
-            p.lo[0], p.hi[0], p.lo[1], p.hi[1], p.lo[2], p.hi[2],
-            status(tr.certified()), tr.leaves,
-            if tr.certified() { String::new() } else { format!(", {} failed", tr.failed) }
-        ))
+        status(st(2))
     );
+    if let (Some(line), Some((_, tr))) = (over_box, &a.controllability.over_box) {
+        let _ = writeln!(
+            s,
+            "{:<16} {:<10} {line}",
+            "parameter box",
+            status(tr.certified())
+        );
+    }
     match &a.spectrum {
         Ok(sp) => {
             let _ = writeln!(
                 s,
-                "{:<16} {:<10} ρ(A + BK) < {}; K = {:?} (normalized units; eigenvector condition {:.3e}){}",
+                "{:<16} {:<10} {}",
                 "spectrum",
                 status(st(3)),
-                sp.bound.as_ref().map_or("— (no bound proved)".into(), |b| format!("{:.9}", b.rho)),
-                sp.k.map(|r| r.map(|x| (x * 1e6).round() / 1e6)),
-                sp.eigenvector_condition,
-                sp.refuted.map_or(String::new(), |(t, v)| format!(
-                    " — refuted: det({t}·I − A_cl) ∈ {} < 0, a real eigenvalue lies beyond {t}",
-                    fmt_iv(v)
-                ))
+                spectrum_text(r, sp)
             );
         }
         Err(e) => {
@@ -524,19 +778,19 @@ pub fn text(r: &Request, a: &Analysis, doc: &serde_json::Value) -> String {
                 "containment",
                 status(st(4)),
                 cert.map_or("no radius certified".into(), |p| format!(
-                    "r = {:.6e} (λ = {}, Q weights {:?}, {} boxes): ż half-width {:.4} % of |ż*|",
+                    "r = {:.6e} (λ = {}, Q weights {}, {}): ż half-width {} % of |ż*|",
                     p.r,
                     ct.lambda,
-                    ct.q_weights,
-                    p.tree.as_ref().map_or(0, |t| t.leaves),
-                    ct.zdot_halfwidth_percent(p.r)
+                    show::tuple(&ct.q_weights),
+                    show::count(p.tree.as_ref().map_or(0, |t| t.leaves), "box", "boxes"),
+                    show::lower_fixed(ct.zdot_halfwidth_percent(p.r), 4)
                 )),
                 ct.search
                     .failed
                     .as_ref()
                     .map_or("none".into(), |(r, f)| format!(
                         "{r:.6e} ({})",
-                        f.describe()
+                        f.describe_text()
                     ))
             );
         }
@@ -581,13 +835,22 @@ pub fn summary(r: &Request, a: &Analysis, doc: &serde_json::Value) -> serde_json
         .containment
         .as_ref()
         .and_then(|c| c.search.certified.as_ref().map(|p| (c, p)));
+    let c = &a.controllability;
     json!({
         "model": "puck",
         "parameters": {"alpha": a.task.alpha, "x": a.task.x, "h": a.task.h, "gravity": r.gravity},
         "fixed_point": a.fixed_point.certified,
-        "controllable": a.controllability.certified(),
-        "condition_number": a.controllability.conditioning.map(|k| k.kappa),
+        "controllable": c.certified(),
+        "controllable_at_point": !c.minor.is_empty() && !c.minor.contains(0.0),
+        "controllability_over_box": c.over_box.as_ref().map(|(p, tr)| json!({
+            "parameter_box": {"alpha": [p.lo[0], p.hi[0]], "x": [p.lo[1], p.hi[1]], "h": [p.lo[2], p.hi[2]]},
+            "certified": tr.certified(),
+            "parameter_boxes": tr.leaves,
+            "failed_parameter_boxes": tr.failed,
+        })),
+        "condition_number": c.conditioning.map(|k| k.kappa),
         "spectrum_radius": a.spectrum.as_ref().ok().and_then(|s| s.bound.as_ref().map(|b| b.rho)),
+        "spectrum_refutation": a.spectrum.as_ref().ok().and_then(|s| s.refuted.map(|(t, _)| json!({"real_eigenvalue_beyond": t}))),
         "radius": cert.map(|(_, p)| p.r),
         "zdot_halfwidth_percent": cert.map(|(c, p)| c.zdot_halfwidth_percent(p.r)),
         "outer_estimate_percent": a.outer.map(|(v, _)| 100.0 * v / zd),
@@ -609,27 +872,9 @@ fn write_file(path: &std::path::Path, bytes: &[u8]) -> Result<(), Error> {
 /// Runs `puck`: the exit code is 0 if every claim is certified, 1 otherwise.
 pub fn run(args: &PuckArgs) -> Result<i32, Error> {
     let req = parse_request(args)?;
-    let sweep = if args.sweep {
-        Some((
-            parse_list("--sweep-ratios", &args.sweep_ratios)?,
-            parse_list("--sweep-alphas", &args.sweep_alphas)?,
-        ))
-    } else {
-        None
-    };
-    if let Some((ratios, alphas)) = &sweep {
-        if let Some(&q) = ratios.iter().find(|&&q| q <= 0.0) {
-            return Err(Error::input(format!(
-                "--sweep-ratios: x*/h must be positive, got {q}"
-            )));
-        }
-        for &a in alphas {
-            check_alpha("--sweep-alphas", a)?;
-        }
-    }
     let pool = crate::cli::thread_pool(args.jobs)?;
-    if let Some((ratios, alphas)) = sweep {
-        return pool.install(|| super::sweep::run(&req, &ratios, &alphas, &args.out, args.format));
+    if let Some((ratios, alphas)) = &req.sweep {
+        return pool.install(|| super::sweep::run(&req, ratios, alphas, &args.out, args.format));
     }
     // The Q search, about 5 attempts to bracket the radius, the bisections, the outer estimate.
     let progress = Progress::new(

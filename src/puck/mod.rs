@@ -8,7 +8,6 @@
 //! - [`jacobian`]: A = D_w f, B = D_u f by AD, and the paper's matrices;
 //! - [`krawczyk`]: the fixed point of the closed loop by a Krawczyk box;
 //! - [`imatrix`]: interval matrices (determinant, characteristic polynomial, Cholesky);
-//! - [`tree`]: N-dimensional subdivision trees;
 //! - [`controllability`]: Proposition 3.2 by a 4 × 4 minor, and κ(C);
 //! - [`poles`]: pole placement for the affine law (5);
 //! - [`lyapunov`]: the discrete Lyapunov equation and the spectral-radius certificate;
@@ -18,6 +17,7 @@
 //! - [`simulate`]: floating-point closed-loop orbits, the outer estimate, continuous flight;
 //! - [`certificate`]: the puck certificate (`proofs/puck-certificate-format.md`);
 //! - [`sweep`]: the map of the task plane and its plot;
+//! - [`show`]: numbers in the report (bounds rounded the safe way, no binary noise);
 //! - [`cli`]: the `puck` command.
 
 pub mod analysis;
@@ -33,6 +33,7 @@ pub mod lyapunov;
 pub mod model;
 pub mod poles;
 pub mod radius;
+pub mod show;
 pub mod simulate;
 pub mod sweep;
 pub mod task;

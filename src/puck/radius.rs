@@ -40,7 +40,35 @@ impl RadiusFailure {
                 condition,
                 failed_leaves,
                 ..
-            } => format!("{condition} not proved ({failed_leaves} boxes)"),
+            } => format!(
+                "{condition} not proved ({})",
+                super::show::count(*failed_leaves as u64, "box", "boxes")
+            ),
+        }
+    }
+
+    /// The description for the text report: the sample rounded for reading.
+    pub fn describe_text(&self) -> String {
+        match self {
+            RadiusFailure::Sampled { y, condition } => format!(
+                "{condition} fails at the floating-point sample w* + ({})",
+                y.iter()
+                    .map(|&v| if v == 0.0 {
+                        "0".into()
+                    } else {
+                        format!("{v:.4e}")
+                    })
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            RadiusFailure::Unproved {
+                condition,
+                failed_leaves,
+                ..
+            } => format!(
+                "{condition} not proved on {}",
+                super::show::count(*failed_leaves as u64, "box", "boxes")
+            ),
         }
     }
 }
