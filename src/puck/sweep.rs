@@ -131,6 +131,50 @@ pub fn csv(cells: &[Cell]) -> String {
 const SIZE: (u32, u32) = (1100, 700);
 const FONT_PATH: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
 
+/// The paper's levels drawn as reference lines: (level %, label, dash, gap), each with its own
+/// dash pattern, the same in the plot and in the legend.
+const REFERENCES: [(f64, &str, u32, u32); 2] = [
+    (2.0, "paper: containment ≤ 2 %", 2, 4),
+    (
+        3.0,
+        "paper: attraction diameter ≤ 6 % (half-width 3 %)",
+        14,
+        6,
+    ),
+];
+
+/// A linear axis (here of log10(x*/h)) whose ticks are given points (the grid's values).
+struct TickAxis {
+    range: std::ops::Range<f64>,
+    ticks: Vec<f64>,
+}
+
+impl plotters::coord::ranged1d::Ranged for TickAxis {
+    type FormatOption = plotters::coord::ranged1d::DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, v: &f64, limit: (i32, i32)) -> i32 {
+        let t = (v - self.range.start) / (self.range.end - self.range.start);
+        limit.0 + (t * f64::from(limit.1 - limit.0)).round() as i32
+    }
+
+    fn key_points<H: plotters::coord::ranged1d::KeyPointHint>(&self, hint: H) -> Vec<f64> {
+        // Bold points only: no light mesh lines between the grid values.
+        if hint.weight().allow_light_points() && hint.bold_points() < hint.max_num_points() {
+            Vec::new()
+        } else {
+            self.ticks.clone()
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.range.clone()
+    }
+}
+
+/// Width in pixels of the legend's line samples (long enough to show a dash pattern).
+const LEGEND_SAMPLE: i32 = 40;
+
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, plotters::coord::Shift>,
     cells: &[Cell],
@@ -139,6 +183,7 @@ fn draw<DB: DrawingBackend>(
     poles: &[Pole; 4],
     text: bool,
 ) -> Result<(), String> {
+    use plotters::element::DashedPathElement;
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     root.fill(&WHITE).map_err(e)?;
     let ymax = cells
@@ -146,34 +191,47 @@ fn draw<DB: DrawingBackend>(
         .map(|c| c.best_percent.max(c.default_percent))
         .fold(3.5f64, f64::max)
         * 1.35;
-    // The x axis is log10(x*/h), labelled with x*/h itself.
+    // The x axis is log10(x*/h), with its ticks at the grid's values of x*/h, labelled with
+    // them.
     let lg = |q: f64| q.log10();
     let (x0, x1) = (
         lg(ratios.iter().cloned().fold(f64::INFINITY, f64::min)) - 0.1,
         lg(ratios.iter().cloned().fold(0.0, f64::max)) + 0.1,
     );
+    let ticks: Vec<f64> = ratios.iter().map(|&q| lg(q)).collect();
+    let tick_label = |v: &f64| {
+        ratios
+            .iter()
+            .min_by(|a, b| (lg(**a) - v).abs().total_cmp(&(lg(**b) - v).abs()))
+            .map_or(String::new(), |q| format!("{q}"))
+    };
     let mut builder = ChartBuilder::on(root);
     builder.margin(20);
     if text {
         builder
             .caption(
-                format!(
-                    "Certified attraction half-width along ż (% of |ż*|); filled, solid: poles {}; open, dashed: best of a small search",
-                    format_poles(poles)
-                ),
+                "Certified attraction half-width along ż over the task plane (x*/h, α)",
                 ("sans-serif", 20),
             )
             .x_label_area_size(50)
             .y_label_area_size(70);
     }
-    let mut chart = builder.build_cartesian_2d(x0..x1, 0.0..ymax).map_err(e)?;
+    let mut chart = builder
+        .build_cartesian_2d(
+            TickAxis {
+                range: x0..x1,
+                ticks,
+            },
+            0.0..ymax,
+        )
+        .map_err(e)?;
     if text {
         chart
             .configure_mesh()
             .x_desc("x*/h (log scale)")
-            .x_labels(8)
-            .x_label_formatter(&|v| format!("{:.2}", 10f64.powf(*v)))
+            .x_label_formatter(&tick_label)
             .y_desc("certified ż half-width, % of |ż*|")
+            .y_label_formatter(&|v| format!("{v}"))
             .label_style(("sans-serif", 16))
             .light_line_style(WHITE)
             .draw()
@@ -182,6 +240,28 @@ fn draw<DB: DrawingBackend>(
         chart.configure_mesh().disable_mesh().draw().map_err(e)?;
     }
     let colours = [RED, BLUE, GREEN, MAGENTA, CYAN, BLACK];
+    if text {
+        // The two marker styles, in black, before the colours of α.
+        let w = LEGEND_SAMPLE;
+        chart
+            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+            .map_err(e)?
+            .label(format!("filled, solid: poles {}", format_poles(poles)))
+            .legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (w, 0)], BLACK.stroke_width(2))
+                    + Circle::new((w / 2, 0), 4, BLACK.filled())
+            });
+        chart
+            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+            .map_err(e)?
+            .label("open, dashed: best of a small search of spectra")
+            .legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + DashedPathElement::new(vec![(0, 0), (w, 0)], 8, 5, BLACK.stroke_width(2))
+                    + Circle::new((w / 2, 0), 4, BLACK.stroke_width(2))
+            });
+    }
     for (k, &alpha) in alphas.iter().enumerate() {
         let col = colours[k % colours.len()];
         let row: Vec<&Cell> = cells.iter().filter(|c| c.alpha == alpha).collect();
@@ -195,7 +275,7 @@ fn draw<DB: DrawingBackend>(
             .map_err(e)?;
         if text {
             series.label(format!("α = {alpha}")).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
+                PathElement::new(vec![(x, y), (x + LEGEND_SAMPLE, y)], col.stroke_width(2))
             });
         }
         chart
@@ -212,7 +292,7 @@ fn draw<DB: DrawingBackend>(
             .map_err(e)?;
         for w in row.windows(2) {
             chart
-                .draw_series(std::iter::once(plotters::element::DashedPathElement::new(
+                .draw_series(std::iter::once(DashedPathElement::new(
                     vec![
                         (lg(w[0].ratio), w[0].best_percent),
                         (lg(w[1].ratio), w[1].best_percent),
@@ -224,25 +304,22 @@ fn draw<DB: DrawingBackend>(
                 .map_err(e)?;
         }
     }
-    for (level, label) in [
-        (2.0, "paper: containment ≤ 2 %"),
-        (3.0, "paper: attraction diameter ≤ 6 % (half-width 3 %)"),
-    ] {
-        let grey = RGBColor(90, 90, 90);
+    let grey = RGBColor(90, 90, 90);
+    for (level, label, dash, gap) in REFERENCES {
         let s = chart
-            .draw_series(std::iter::once(plotters::element::DashedPathElement::new(
+            .draw_series(std::iter::once(DashedPathElement::new(
                 vec![(x0, level), (x1, level)],
-                3,
-                3,
+                dash,
+                gap,
                 grey.stroke_width(2),
             )))
             .map_err(e)?;
         if text {
             s.label(label).legend(move |(x, y)| {
-                plotters::element::DashedPathElement::new(
-                    vec![(x, y), (x + 20, y)],
-                    3,
-                    3,
+                DashedPathElement::new(
+                    vec![(x, y), (x + LEGEND_SAMPLE, y)],
+                    dash,
+                    gap,
                     grey.stroke_width(2),
                 )
             });
@@ -264,6 +341,7 @@ fn draw<DB: DrawingBackend>(
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font(("sans-serif", 15))
+            .legend_area_size(LEGEND_SAMPLE + 8)
             .position(SeriesLabelPosition::UpperLeft)
             .draw()
             .map_err(e)?;
