@@ -318,8 +318,15 @@ struct ParameterBox {
 
 const MINOR_COLUMNS: [usize; 4] = [0, 1, 4, 5];
 
-/// `controllability`; `proved` counts the parameter-box leaves re-proved.
-pub fn controllability(t: &Task, v: &RawValue, proved: &mut u64) -> Result<Option<String>, String> {
+/// `controllability`; `proved` counts the parameter-box leaves re-proved. Returns the claim's
+/// note and, for a certified claim with a parameter box, what was re-proved over the box
+/// ("controllability over α ∈ [a₀, a₁], x* ∈ [x₀, x₁], h ∈ [h₀, h₁] (N parameter boxes
+/// re-proved)").
+pub fn controllability(
+    t: &Task,
+    v: &RawValue,
+    proved: &mut u64,
+) -> Result<(Option<String>, Option<String>), String> {
     let c: Controllability = strict(v)?;
     ensure!(
         c.minor_columns == MINOR_COLUMNS,
@@ -369,16 +376,43 @@ pub fn controllability(t: &Task, v: &RawValue, proved: &mut u64) -> Result<Optio
         )?;
     }
     if c.status == Status::Failed {
-        return Ok(Some("failed".into()));
+        return Ok((Some("failed".into()), None));
     }
     need(nonzero(&minor), "det(B, A²B) ≠ 0", &minor, &z())?;
     if let Some(k) = &c.condition_number {
         conditioning(&cm, k).map_err(|e| format!("condition_number: {e}"))?;
     }
-    if let Some(b) = &c.over_box {
-        over_box(b, proved).map_err(|e| format!("over_box: {e}"))?;
-    }
-    Ok(None)
+    let Some(b) = &c.over_box else {
+        return Ok((None, None));
+    };
+    let leaves = over_box(b, proved).map_err(|e| format!("over_box: {e}"))?;
+    let p = &b.parameter_box;
+    // Shortest round-trip form, with an exponent only for extreme magnitudes.
+    let num = |v: f64| {
+        if (1e-5..1e16).contains(&v.abs()) {
+            format!("{v}")
+        } else {
+            format!("{v:e}")
+        }
+    };
+    let side = |name: &str, s: [f64; 2]| {
+        if s[0] == s[1] {
+            format!("{name} = {}", num(s[0]))
+        } else {
+            format!("{name} ∈ [{}, {}]", num(s[0]), num(s[1]))
+        }
+    };
+    let boxes =
+        if leaves == 1 { "1 parameter box".into() } else { format!("{leaves} parameter boxes") };
+    Ok((
+        None,
+        Some(format!(
+            "controllability over {}, {}, {} ({boxes} re-proved)",
+            side("α", p.alpha),
+            side("x*", p.x),
+            side("h", p.h)
+        )),
+    ))
 }
 
 /// κ(C) by Rayleigh quotients and two Cholesky tests of N = C Cᵀ.
@@ -439,8 +473,9 @@ fn scaled_minor<T: Real>(a: T, xs: T) -> T {
     m::minor(&m::controllability(&am, &bm), &MINOR_COLUMNS)
 }
 
-/// The controllability claim over a parameter box: root, tree and every leaf `n`.
-fn over_box(b: &OverBox, proved: &mut u64) -> Result<(), String> {
+/// The controllability claim over a parameter box: root, tree and every leaf `n`; returns the
+/// number of leaves re-proved.
+fn over_box(b: &OverBox, proved: &mut u64) -> Result<u64, String> {
     let p = &b.parameter_box;
     let side_ok = |s: [f64; 2]| 0.0 < s[0] && s[0] <= s[1];
     ensure!(
@@ -481,7 +516,7 @@ fn over_box(b: &OverBox, proved: &mut u64) -> Result<(), String> {
         b.max_depth
     );
     *proved += shape.0;
-    Ok(())
+    Ok(shape.0)
 }
 
 #[derive(Deserialize)]

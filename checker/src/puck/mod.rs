@@ -68,6 +68,12 @@ pub struct Checked {
     pub claims: Vec<(String, Option<String>)>,
     /// Leaves re-proved (parameter-box and containment covers).
     pub proved: u64,
+    /// For a certified controllability claim with a parameter box, what was re-proved over it
+    /// ("controllability over α ∈ [0.05, 0.95], x* ∈ [2, 40], h ∈ [5, 100] (10324 parameter
+    /// boxes re-proved)"), for the summary line.
+    // Read by the summary line once `lib.rs` shows it (Summary::line).
+    #[allow(dead_code)]
+    pub parameter_box: Option<String>,
 }
 
 /// Checks a puck certificate: `Err((true, …))` if it is malformed, `Err((false, …))` if it is
@@ -112,12 +118,13 @@ pub fn check(bytes: &[u8]) -> Result<Checked, (bool, String)> {
     let (spectrum, k) = claims::spectrum(&t, &c.claims[3]).map_err(at(3))?;
     let (fixed, krawczyk) = claims::fixed_point(&t, &c.claims[0], k.as_ref()).map_err(at(0))?;
     let jacobians = claims::jacobians(&t, &c.claims[1]).map_err(at(1))?;
-    let control = claims::controllability(&t, &c.claims[2], &mut proved).map_err(at(2))?;
+    let (control, parameter_box) =
+        claims::controllability(&t, &c.claims[2], &mut proved).map_err(at(2))?;
     let contain =
         claims::containment(&t, &c.claims[4], k.as_ref(), krawczyk, &mut proved).map_err(at(4))?;
     let notes = [fixed, jacobians, control, spectrum, contain];
     let claims = CLAIMS.iter().zip(notes).map(|(n, s)| (n.to_string(), s)).collect();
-    Ok(Checked { task: [p.alpha, p.x, p.h], claims, proved })
+    Ok(Checked { task: [p.alpha, p.x, p.h], claims, proved, parameter_box })
 }
 
 fn ensure_or(ok: bool, e: String) -> Result<(), String> {
