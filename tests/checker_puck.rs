@@ -114,6 +114,12 @@ fn certificates_validate_as_written_and_reordered() {
     let line = s.line("full");
     assert!(s.claims.iter().all(|c| c.certified), "{line}");
     assert!(line.contains("puck α = 0.7, x* = 11, h = 31"), "{line}");
+    assert!(
+        line.contains("; controllability over α ∈ [0.6, 0.8], x* ∈ [10, 12], h ∈ [30, 32] ("),
+        "{line}"
+    );
+    let paper = check(&base().paper).unwrap().line("paper");
+    assert!(!paper.contains("controllability over"), "{paper}");
     assert!(s.stats.proved > 100, "{line}");
     let v: Value = serde_json::from_slice(&b.full).unwrap();
     let mut text = String::new();

@@ -162,6 +162,8 @@ pub struct Summary {
     pub seconds: f64,
     /// The task (α, x*, h) of a puck certificate.
     pub task: Option<[f64; 3]>,
+    /// What a puck certificate's controllability claim re-proved over its parameter box.
+    pub parameter_box: Option<String>,
 }
 
 impl Summary {
@@ -175,7 +177,10 @@ impl Summary {
             String::new()
         };
         let range = match self.task {
-            Some([a, x, h]) => format!("puck α = {a}, x* = {x}, h = {h}"),
+            Some([a, x, h]) => {
+                let over = self.parameter_box.as_ref().map_or(String::new(), |b| format!("; {b}"));
+                format!("puck α = {a}, x* = {x}, h = {h}{over}")
+            }
             None => format!("α ∈ [{}, {}]", self.alpha_range[0], self.alpha_range[1]),
         };
         format!(
@@ -210,6 +215,7 @@ pub fn check_bytes(bytes: &[u8]) -> Result<Summary, Error> {
             stats: Stats { proved: c.proved, decoded: c.proved, ..Stats::default() },
             seconds: start.elapsed().as_secs_f64(),
             task: Some(c.task),
+            parameter_box: c.parameter_box,
         });
     }
     let cert = format::parse(bytes).map_err(malformed)?;
@@ -221,6 +227,7 @@ pub fn check_bytes(bytes: &[u8]) -> Result<Summary, Error> {
         stats,
         seconds: start.elapsed().as_secs_f64(),
         task: None,
+        parameter_box: None,
     })
 }
 

@@ -71,8 +71,6 @@ pub struct Checked {
     /// For a certified controllability claim with a parameter box, what was re-proved over it
     /// ("controllability over α ∈ [0.05, 0.95], x* ∈ [2, 40], h ∈ [5, 100] (10324 parameter
     /// boxes re-proved)"), for the summary line.
-    // Read by the summary line once `lib.rs` shows it (Summary::line).
-    #[allow(dead_code)]
     pub parameter_box: Option<String>,
 }
 
