@@ -294,6 +294,17 @@ impl Certificate {
     }
 }
 
+/// Creates `path`'s directory if it is missing, then writes `bytes` there atomically.
+pub fn write_creating_dir(path: &Path, bytes: &[u8]) -> Result<(), Error> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+    }
+    write_atomically(path, bytes)
+}
+
 /// Writes `bytes` to `path` atomically: a temporary file in the same directory, flushed, then
 /// renamed over `path`. An interrupted run leaves either the old file or the new one.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Error> {

@@ -307,13 +307,7 @@ pub fn run(args: &VerifyArgs) -> Result<i32, Error> {
     progress.finish();
     let cert = certificate(&req, &outcomes);
     if let Some(path) = &req.out {
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|source| Error::Io {
-                path: dir.to_path_buf(),
-                source,
-            })?;
-        }
-        crate::certificate::write_atomically(path, &cert.to_bytes())?;
+        crate::certificate::write_creating_dir(path, &cert.to_bytes())?;
     }
     let all = outcomes.iter().all(|o| o.run.certified());
     match args.format {

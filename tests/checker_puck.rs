@@ -595,3 +595,25 @@ proptest::proptest! {
         let _ = check(&b);
     }
 }
+
+#[test]
+fn statements_must_be_the_claims() {
+    let b = base();
+    for (i, name) in [
+        "fixed-point",
+        "jacobians",
+        "controllability",
+        "spectrum",
+        "containment",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let m = mutated(&b.full, |v| claim(v, i)["statement"] = "anything".into());
+        rejected(&format!("{name} restated"), 1, "is not the", &m);
+    }
+    let m = mutated(&b.unstable, |v| {
+        claim(v, 3)["statement"] = "rho(A + B K) < rho_bar < 1".into()
+    });
+    rejected("a failed spectrum restated", 1, "is not the", &m);
+}

@@ -431,6 +431,7 @@ pub fn parse_request(a: &PuckArgs) -> Result<Request, Error> {
         x: a.x,
         h: a.apex,
     };
+    crate::cli::check_out_dir(&a.out)?;
     let out = (!a.no_certificate && sweep.is_none())
         .then(|| a.out.join(certificate_name(&task, param_box.as_ref())));
     Ok(Request {
@@ -859,16 +860,6 @@ pub fn summary(r: &Request, a: &Analysis, doc: &serde_json::Value) -> serde_json
     })
 }
 
-fn write_file(path: &std::path::Path, bytes: &[u8]) -> Result<(), Error> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|source| Error::Io {
-            path: dir.to_path_buf(),
-            source,
-        })?;
-    }
-    crate::certificate::write_atomically(path, bytes)
-}
-
 /// Runs `puck`: the exit code is 0 if every claim is certified, 1 otherwise.
 pub fn run(args: &PuckArgs) -> Result<i32, Error> {
     let req = parse_request(args)?;
@@ -886,7 +877,7 @@ pub fn run(args: &PuckArgs) -> Result<i32, Error> {
     progress.finish();
     let doc = super::certificate::document(&a, req.gravity);
     if let Some(p) = &req.out {
-        write_file(p, &super::certificate::to_bytes(&doc))?;
+        crate::certificate::write_creating_dir(p, &super::certificate::to_bytes(&doc))?;
     }
     match args.format {
         Format::Text => crate::cli::emit(&text(&req, &a, &doc)),

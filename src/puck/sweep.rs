@@ -405,16 +405,6 @@ pub fn png(
     Ok(out)
 }
 
-fn write(path: &Path, bytes: &[u8]) -> Result<(), Error> {
-    std::fs::create_dir_all(path.parent().unwrap_or(Path::new("."))).map_err(|source| {
-        Error::Io {
-            path: path.to_path_buf(),
-            source,
-        }
-    })?;
-    crate::certificate::write_atomically(path, bytes)
-}
-
 /// Runs the sweep; exit code 0 (the sweep reports, it certifies nothing as a whole).
 pub fn run(
     req: &Request,
@@ -433,7 +423,7 @@ pub fn run(
         out.join("puck_sweep.svg"),
         out.join("puck_sweep.png"),
     ];
-    write(&paths[0], table.as_bytes())?;
+    crate::certificate::write_creating_dir(&paths[0], table.as_bytes())?;
     let plot_error = |m: String| {
         Error::input(format!(
             "plot: {m} (the table {} was written)",
@@ -442,8 +432,8 @@ pub fn run(
     };
     let svg = svg(&cells, ratios, alphas, &poles).map_err(plot_error)?;
     let png = png(&cells, ratios, alphas, &poles).map_err(plot_error)?;
-    write(&paths[1], &svg)?;
-    write(&paths[2], &png)?;
+    crate::certificate::write_creating_dir(&paths[1], &svg)?;
+    crate::certificate::write_creating_dir(&paths[2], &png)?;
     match format {
         Format::Text => {
             let mut text = table;

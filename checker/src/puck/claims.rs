@@ -44,6 +44,27 @@ fn strict<T: serde::de::DeserializeOwned>(raw: &RawValue) -> Result<T, String> {
     serde_json::from_str(raw.get()).map_err(|e| format!("record: {e}"))
 }
 
+/// The statement a puck claim must carry (the prover's fixed text; `failed` is the text of a
+/// failed record that has no enclosures to show), so that what a reader sees is what was checked.
+fn stated(name: &str, actual: &str) -> Result<(), String> {
+    let texts: &[&str] = match name {
+        "fixed-point" => &["f(w*, u*) = w* (Proposition 3.1) for the u* of u_star_formula: with the derived u* and the spectrum claim's K, the Krawczyk box X of the closed loop f_g(w) = f(w, u* + K(w - w*)) proves that f_g has exactly one fixed point in X and that it is w* (proofs/puck.md section 3); the paper's u* is refuted by the components of f(w*, u*) - w* whose enclosure excludes 0"],
+        "jacobians" => &["A = D_w f(w*, u*) and B = D_u f(w*, u*) lie in the listed enclosures (forward-mode AD over intervals); the paper's entries listed as discrepancies lie outside them"],
+        "controllability" => &["rank [B, AB, A^2 B, A^3 B] = 4 (Proposition 3.2): det of columns (B, A^2 B) excludes 0 at the point, and on every leaf of the parameter-box cover"],
+        "spectrum" => &["rho(A + B K) < rho_bar < 1: P > 0 and rho_bar^2 P - (A + BK)^T P (A + BK) > 0 by interval Cholesky", "rho(A + B K) < 1"],
+        "containment" => &["every w with |L^T (w - w*)| <= r: contraction |D f_g(w)|_P <= lambda, u1 > 0, approach, x > 0, plane; |f_g(w*) - w*|_P <= (1 - lambda) r; so S_r is invariant and every orbit from it converges to w*", "S_r invariant and contracting"],
+        _ => &[],
+    };
+    if texts.contains(&actual) {
+        Ok(())
+    } else {
+        Err(format!(
+            "statement {:?} is not the {name} claim's",
+            actual.chars().take(60).collect::<String>()
+        ))
+    }
+}
+
 fn some<T: Copy>(x: &Option<T>, what: &str) -> Result<T, String> {
     x.ok_or_else(|| format!("{what} is null or missing in a certified claim"))
 }
@@ -112,6 +133,7 @@ pub fn fixed_point(
     k: Option<&Gain>,
 ) -> Result<(Option<String>, bool), String> {
     let c: FixedPoint = strict(v)?;
+    stated("fixed-point", &c.statement)?;
     let paper = match c.u_star_formula.as_str() {
         "derived" => false,
         "paper" => true,
@@ -227,6 +249,7 @@ fn paper_ab(t: &Task) -> ([[I; 4]; 4], [[I; 2]; 4]) {
 /// `jacobians`.
 pub fn jacobians(t: &Task, v: &RawValue) -> Result<Option<String>, String> {
     let c: Jacobians = strict(v)?;
+    stated("jacobians", &c.statement)?;
     let (ap, bp) = paper_ab(t);
     for d in &c.paper_discrepancies {
         let (i, j) = (d.row.wrapping_sub(1), d.col.wrapping_sub(1));
@@ -328,6 +351,7 @@ pub fn controllability(
     proved: &mut u64,
 ) -> Result<(Option<String>, Option<String>), String> {
     let c: Controllability = strict(v)?;
+    stated("controllability", &c.statement)?;
     ensure!(
         c.minor_columns == MINOR_COLUMNS,
         "minor_columns {:?} is not [0, 1, 4, 5]",
@@ -554,6 +578,7 @@ fn a_cl(t: &Task, k: &Gain) -> [[I; 4]; 4] {
 /// `spectrum`; returns the note and the gain K.
 pub fn spectrum(t: &Task, v: &RawValue) -> Result<(Option<String>, Option<Gain>), String> {
     let c: Spectrum = strict(v)?;
+    stated("spectrum", &c.statement)?;
     if c.status == Status::Failed {
         let Some(r) = &c.refutation else { return Ok((Some("failed".into()), c.k)) };
         let k = some(&c.k, "k (of a refutation)")?;
@@ -714,6 +739,7 @@ pub fn containment(
     proved: &mut u64,
 ) -> Result<Option<String>, String> {
     let c: Containment = strict(v)?;
+    stated("containment", &c.statement)?;
     if c.status == Status::Failed {
         return Ok(Some("failed".into()));
     }
