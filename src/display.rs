@@ -1,6 +1,11 @@
 //! How numbers are shown to people: α ranges, unions of ranges, and interval enclosures with
 //! enough digits to tell their ends apart. Used by the `verify` report and by `inspect`.
 
+/// "1 box", "2 boxes": `n` and the noun, singular or plural.
+pub fn count(n: u64, singular: &str, plural: &str) -> String {
+    format!("{n} {}", if n == 1 { singular } else { plural })
+}
+
 /// "α = a" or "α ∈ [lo, hi]".
 pub fn fmt_alpha(a: &[f64; 2]) -> String {
     if a[0] == a[1] {
@@ -39,4 +44,15 @@ pub fn fmt_iv(x: [f64; 2], scale: f64) -> String {
     }
     let d = d.clamp(6, 17) as usize;
     format!("[{lo:.d$}, {hi:.d$}]")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counts_are_singular_only_for_one() {
+        assert_eq!(count(1, "box", "boxes"), "1 box");
+        assert_eq!(count(3, "box", "boxes"), "3 boxes");
+    }
 }

@@ -401,8 +401,8 @@ fn failed_tiles(c: &ClaimRecord, selected: Option<usize>, u: &Units) -> String {
             None => format!(
                 "{} of {}, {}",
                 t.failed_leaves,
-                crate::report::plural(boxes, "box unproved", "boxes unproved"),
-                crate::report::plural(
+                crate::display::count(boxes, "box unproved", "boxes unproved"),
+                crate::display::count(
                     t.counterexamples.len() as u64,
                     "counterexample listed",
                     "counterexamples listed"
@@ -531,8 +531,8 @@ pub fn text(cert: &Certificate, sel: Selection) -> String {
                 Status::Certified => "certified",
                 Status::Failed => "FAILED",
             },
-            crate::report::plural(c.tiles.len() as u64, "tile", "tiles"),
-            crate::report::plural(boxes, "box", "boxes"),
+            crate::display::count(c.tiles.len() as u64, "tile", "tiles"),
+            crate::display::count(boxes, "box", "boxes"),
             fmt_ranges(&c.alpha_certified)
         );
     }

@@ -22,6 +22,18 @@ pub use geometry::{
     Cell, CellGrid, Pt, Window,
 };
 
+/// Registers DejaVu Sans with plotters as "sans-serif" (once, from the first of
+/// `raster_text::FONT_PATHS` that exists); false if no font was found (pictures then have no
+/// text). For other plots of the crate that draw their text with plotters.
+pub fn sans_serif_registered() -> bool {
+    raster_text::font(render::FAMILY).is_some()
+}
+
+/// PNG file bytes of an 8-bit RGB pixel buffer of `size` (width, height).
+pub fn encode_png(rgb: &[u8], size: (u32, u32)) -> Result<Vec<u8>, String> {
+    render::encode_png(rgb, size)
+}
+
 use crate::certificate::{record_box, Certificate, ClaimRecord, Status, TileRecord};
 use crate::error::Error;
 use crate::oscillator::model;
@@ -279,11 +291,14 @@ fn title(c: &ClaimRecord, t: &TileRecord, index: usize) -> String {
 fn subtitle(t: &TileRecord) -> String {
     let boxes: u64 = t.covers.iter().map(|c| c.leaves).sum();
     let charts: Vec<&str> = t.covers.iter().map(|c| c.chart.as_str()).collect();
-    let plural = if boxes == 1 { "box" } else { "boxes" };
     let cover = if charts.is_empty() {
         "no box cover".to_string()
     } else {
-        format!("{boxes} {plural} (chart {})", charts.join(", "))
+        format!(
+            "{} (chart {})",
+            crate::display::count(boxes, "box", "boxes"),
+            charts.join(", ")
+        )
     };
     if let Some(cx) = t.counterexamples.first() {
         format!(

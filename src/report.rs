@@ -113,7 +113,7 @@ pub fn text(req: &Request, outcomes: &[ClaimOutcome]) -> String {
             if leaves == 0 && o.record.tiles.iter().filter(|t| t.status == Status::Failed).all(|t| orbit_of(t).is_some()) {
                 "every failed tile refuted by a certified periodic orbit".to_string()
             } else {
-                plural(leaves, "unproved box", "unproved boxes")
+                crate::display::count(leaves, "unproved box", "unproved boxes")
             },
             units_note(u, req.bound)
         );
@@ -222,11 +222,6 @@ pub fn text(req: &Request, outcomes: &[ClaimOutcome]) -> String {
 
 /// How many counterexamples the text report shows per claim.
 const SHOWN_COUNTEREXAMPLES: usize = 8;
-
-/// "1 box", "2 boxes".
-pub fn plural(n: u64, one: &str, many: &str) -> String {
-    format!("{n} {}", if n == 1 { one } else { many })
-}
 
 /// With display units other than the normalized ones: which numbers of a counterexample line
 /// are in which units (boxes and orbits are converted, inequality values are the proof's).

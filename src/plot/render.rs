@@ -16,7 +16,7 @@ const LEGEND_WIDTH: u32 = 480;
 /// Height of the title block in pixels.
 const TITLE_HEIGHT: u32 = 78;
 /// The font family name used for every text (registered under this name for PNG).
-const FAMILY: &str = "sans-serif";
+pub(super) const FAMILY: &str = "sans-serif";
 
 /// How text is drawn.
 #[derive(Clone, Copy)]
@@ -71,13 +71,18 @@ fn render_png(scene: &Scene, mode: TextMode) -> Result<Vec<u8>, String> {
         draw(&root, scene, mode)?;
         root.present().map_err(err)?;
     }
+    encode_png(&rgb, CANVAS)
+}
+
+/// PNG file bytes of an 8-bit RGB pixel buffer of `size` (width, height).
+pub(super) fn encode_png(rgb: &[u8], size: (u32, u32)) -> Result<Vec<u8>, String> {
     let mut out = Vec::new();
     {
-        let mut encoder = png::Encoder::new(&mut out, w, h);
+        let mut encoder = png::Encoder::new(&mut out, size.0, size.1);
         encoder.set_color(png::ColorType::Rgb);
         encoder.set_depth(png::BitDepth::Eight);
         let mut writer = encoder.write_header().map_err(err)?;
-        writer.write_image_data(&rgb).map_err(err)?;
+        writer.write_image_data(rgb).map_err(err)?;
     }
     Ok(out)
 }

@@ -571,7 +571,7 @@ fn controllability_text(a: &Analysis) -> (String, Option<String>) {
         } else {
             "consistent"
         },
-        show::count(c.paper_matrix_wrong.len() as u64, "entry", "entries"),
+        crate::display::count(c.paper_matrix_wrong.len() as u64, "entry", "entries"),
     );
     let Some((p, tr)) = &c.over_box else {
         return (details, None);
@@ -584,7 +584,7 @@ fn controllability_text(a: &Analysis) -> (String, Option<String>) {
         (false, _) => "rank C = 4 not proved at the point",
     };
     let what = format!("det(B, A²B) ≠ 0 for every {}", describe_box(p));
-    let boxes = show::count(tr.leaves, "parameter box", "parameter boxes");
+    let boxes = crate::display::count(tr.leaves, "parameter box", "parameter boxes");
     let line = if tr.certified() && tr.leaves == 1 {
         format!("{what}: proved on the box itself (1 parameter box, in (α, x*/(2h)))")
     } else if tr.certified() {
@@ -783,7 +783,7 @@ pub fn text(r: &Request, a: &Analysis, doc: &serde_json::Value) -> String {
                     p.r,
                     ct.lambda,
                     show::tuple(&ct.q_weights),
-                    show::count(p.tree.as_ref().map_or(0, |t| t.leaves), "box", "boxes"),
+                    crate::display::count(p.tree.as_ref().map_or(0, |t| t.leaves), "box", "boxes"),
                     show::lower_fixed(ct.zdot_halfwidth_percent(p.r), 4)
                 )),
                 ct.search

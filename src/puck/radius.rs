@@ -42,7 +42,7 @@ impl RadiusFailure {
                 ..
             } => format!(
                 "{condition} not proved ({})",
-                super::show::count(*failed_leaves as u64, "box", "boxes")
+                crate::display::count(*failed_leaves as u64, "box", "boxes")
             ),
         }
     }
@@ -67,7 +67,7 @@ impl RadiusFailure {
                 ..
             } => format!(
                 "{condition} not proved on {}",
-                super::show::count(*failed_leaves as u64, "box", "boxes")
+                crate::display::count(*failed_leaves as u64, "box", "boxes")
             ),
         }
     }

@@ -207,15 +207,6 @@ pub fn approx(x: f64, decimals: usize) -> String {
     }
 }
 
-/// "1 box", "2 boxes": `n` and the noun, singular or plural.
-pub fn count(n: u64, singular: &str, plural: &str) -> String {
-    if n == 1 {
-        format!("1 {singular}")
-    } else {
-        format!("{n} {plural}")
-    }
-}
-
 /// A list of numbers for reading, "(a, b, c)".
 pub fn tuple(xs: &[f64]) -> String {
     format!(
@@ -282,8 +273,6 @@ mod tests {
         assert_eq!(approx(-0.8000000000000002, 6), "-0.8");
         assert_eq!(approx(-0.0000001, 6), "0");
         assert_eq!(approx(0.0015650000000000001, 6), "0.001565");
-        assert_eq!(count(1, "box", "boxes"), "1 box");
-        assert_eq!(count(3, "box", "boxes"), "3 boxes");
         assert_eq!(tuple(&[0.25, 1.0, 32.0]), "(0.25, 1, 32)");
         assert_eq!(exact(0.05), "0.05");
         assert_eq!(exact(40.0), "40");

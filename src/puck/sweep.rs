@@ -129,7 +129,6 @@ pub fn csv(cells: &[Cell]) -> String {
 }
 
 const SIZE: (u32, u32) = (1100, 700);
-const FONT_PATH: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
 
 /// The paper's levels drawn as reference lines: (level %, label, dash, gap), each with its own
 /// dash pattern, the same in the plot and in the legend.
@@ -349,18 +348,6 @@ fn draw<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Registers DejaVu Sans (loaded at run time) with plotters for the text of both backends;
-/// false if the font is missing (the plots are then drawn without text).
-fn font_registered() -> bool {
-    static FONT: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *FONT.get_or_init(|| {
-        std::fs::read(FONT_PATH).ok().is_some_and(|bytes| {
-            let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-            plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok()
-        })
-    })
-}
-
 /// SVG bytes of the plot.
 pub fn svg(
     cells: &[Cell],
@@ -368,7 +355,7 @@ pub fn svg(
     alphas: &[f64],
     poles: &[Pole; 4],
 ) -> Result<Vec<u8>, String> {
-    let text = font_registered();
+    let text = crate::plot::sans_serif_registered();
     let mut s = String::new();
     {
         let root = SVGBackend::with_string(&mut s, SIZE).into_drawing_area();
@@ -385,7 +372,7 @@ pub fn png(
     alphas: &[f64],
     poles: &[Pole; 4],
 ) -> Result<Vec<u8>, String> {
-    let text = font_registered();
+    let text = crate::plot::sans_serif_registered();
     let (w, h) = SIZE;
     let mut rgb = vec![0u8; w as usize * h as usize * 3];
     {
@@ -393,16 +380,7 @@ pub fn png(
         draw(&root, cells, ratios, alphas, poles, text)?;
         root.present().map_err(|e| e.to_string())?;
     }
-    let mut out = Vec::new();
-    {
-        let mut enc = ::png::Encoder::new(&mut out, w, h);
-        enc.set_color(::png::ColorType::Rgb);
-        enc.set_depth(::png::BitDepth::Eight);
-        enc.set_compression(::png::Compression::Best);
-        let mut wr = enc.write_header().map_err(|e| e.to_string())?;
-        wr.write_image_data(&rgb).map_err(|e| e.to_string())?;
-    }
-    Ok(out)
+    crate::plot::encode_png(&rgb, SIZE)
 }
 
 /// Runs the sweep; exit code 0 (the sweep reports, it certifies nothing as a whole).
