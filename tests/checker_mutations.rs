@@ -8,30 +8,11 @@ use common::reversed_keys;
 use proptest::prelude::*;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::OnceLock;
 
-/// Runs the prover into a fresh directory and returns the one certificate it wrote.
+/// Runs `impactcert verify ARGS` into a fresh directory and returns the one certificate it wrote.
 fn prove(args: &[&str]) -> (PathBuf, tempfile::TempDir) {
-    let dir = tempfile::tempdir().unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_impactcert"))
-        .arg("verify")
-        .args(args)
-        .arg("--out")
-        .arg(dir.path())
-        .output()
-        .unwrap();
-    assert!(
-        matches!(out.status.code(), Some(0 | 1)),
-        "prover {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir.path())
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    assert_eq!(files.len(), 1, "{files:?}");
-    (files.remove(0), dir)
+    common::prove_one(&[&["verify"], args].concat())
 }
 
 /// The claims of the random-tile test (attraction has its own).

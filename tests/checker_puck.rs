@@ -7,43 +7,32 @@ mod common;
 use common::reversed_keys;
 
 use serde_json::Value;
-use std::process::Command;
 use std::sync::OnceLock;
 
 /// Runs `impactcert puck` (small budgets) into a fresh directory and returns the certificate.
 fn prove(extra: &[&str]) -> Vec<u8> {
-    let dir = tempfile::tempdir().unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_impactcert"))
-        .args(["puck", "--alpha", "0.7", "--x", "11", "--apex", "31"])
-        .args([
-            "--max-boxes",
-            "1024",
-            "--bisection-steps",
-            "1",
-            "--format",
-            "json",
-        ])
-        .args(extra)
-        .arg("--out")
-        .arg(dir.path())
-        .output()
-        .unwrap();
-    assert!(
-        matches!(out.status.code(), Some(0 | 1)),
-        "prover {extra:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let fixed = [
+        "puck",
+        "--alpha",
+        "0.7",
+        "--x",
+        "11",
+        "--apex",
+        "31",
+        "--max-boxes",
+        "1024",
+        "--bisection-steps",
+        "1",
+        "--format",
+        "json",
+    ];
+    let (file, _dir) = common::prove_one(&[&fixed[..], extra].concat());
     // The one certificate written (a box run has its own name).
-    let files: Vec<_> = std::fs::read_dir(dir.path())
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    assert_eq!(files.len(), 1, "{files:?}");
-    let name = files[0].file_name().unwrap().to_str().unwrap().to_string();
+    let name = file.file_name().unwrap().to_str().unwrap().to_string();
     let boxed = extra.contains(&"--alpha-range");
     assert_eq!(name.contains("_box_"), boxed, "{name}");
     assert!(name.starts_with("puck_0.7_11_31"), "{name}");
-    std::fs::read(&files[0]).unwrap()
+    std::fs::read(&file).unwrap()
 }
 
 struct Base {

@@ -1,6 +1,31 @@
 //! Helpers shared by the checker's mutation tests.
 
 use serde_json::Value;
+use std::path::PathBuf;
+use std::process::Command;
+
+/// Runs `impactcert ARGS --out DIR` into a fresh directory DIR (exit 0 or 1 expected) and
+/// returns the one certificate it wrote, with the directory that holds it.
+pub fn prove_one(args: &[&str]) -> (PathBuf, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_impactcert"))
+        .args(args)
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        matches!(out.status.code(), Some(0 | 1)),
+        "prover {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(files.len(), 1, "{files:?}");
+    (files.remove(0), dir)
+}
 
 /// Writes `v` with every object's keys in reverse order and odd whitespace: a certificate that
 /// means the same and must still validate.
