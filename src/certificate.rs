@@ -116,7 +116,7 @@ pub struct ViolationRecord {
 }
 
 /// How a box that was never tested is described to the user.
-pub const NOT_EXAMINED_TEXT: &str =
+const NOT_EXAMINED_TEXT: &str =
     "not examined further (the run stopped at the tile's first failure)";
 
 impl ViolationRecord {
@@ -135,16 +135,22 @@ impl ViolationRecord {
     /// of the attraction graph); "not examined further (…)" for a box that was never tested
     /// (`subdivision::NOT_EXAMINED`).
     pub fn describe(&self, digits: usize) -> String {
+        self.describe_with(|[lo, hi]| format!("[{:.digits$}, {:.digits$}]", lo.0, hi.0))
+    }
+
+    /// As `describe`, with each side's enclosure written by `side`.
+    pub fn describe_with(&self, side: impl Fn(&[ExtF64; 2]) -> String) -> String {
         if self.not_examined() {
             return NOT_EXAMINED_TEXT.into();
         }
         if self.no_sides() {
             return format!("not proved: {}", self.inequality);
         }
-        let [l0, l1, r0, r1] = [self.lhs[0].0, self.lhs[1].0, self.rhs[0].0, self.rhs[1].0];
         format!(
-            "{} fails: lhs ∈ [{l0:.digits$}, {l1:.digits$}], rhs ∈ [{r0:.digits$}, {r1:.digits$}]",
-            self.inequality
+            "{} fails: lhs ∈ {}, rhs ∈ {}",
+            self.inequality,
+            side(&self.lhs),
+            side(&self.rhs)
         )
     }
 }

@@ -166,11 +166,9 @@ pub fn text(req: &Request, outcomes: &[ClaimOutcome]) -> String {
             for f in &t.tile_failures {
                 let _ = writeln!(
                     s,
-                    "  {}: {} fails: lhs ∈ {}, rhs ∈ {}",
+                    "  {}: {}",
                     fmt_alpha(&t.alpha),
-                    f.inequality,
-                    fmt_pair(&f.lhs, 1.0),
-                    fmt_pair(&f.rhs, 1.0)
+                    f.describe_with(|p| fmt_pair(p, 1.0))
                 );
             }
         }
@@ -189,16 +187,7 @@ pub fn text(req: &Request, outcomes: &[ClaimOutcome]) -> String {
                 fmt_alpha(&c.alpha),
                 fmt_iv(b[0], 1.0),
                 fmt_iv(b[1], 1.0),
-                if c.violation.not_examined() || c.violation.no_sides() {
-                    c.violation.describe(6)
-                } else {
-                    format!(
-                        "{} fails: lhs ∈ {}, rhs ∈ {}",
-                        c.violation.inequality,
-                        fmt_pair(&c.violation.lhs, 1.0),
-                        fmt_pair(&c.violation.rhs, 1.0)
-                    )
-                },
+                c.violation.describe_with(|p| fmt_pair(p, 1.0)),
                 match &c.witness {
                     Some(w) => format!(
                         " — refuted at α = {}, (β̄, β̄̇) ∈ {} × {} ({} is {} vs {})",
