@@ -16,6 +16,6 @@ set -euo pipefail
 : "${SLURM_ARRAY_TASK_ID:?run as a job array (sbatch --array=1-N)}"
 : "${SLURM_ARRAY_TASK_COUNT:?run as a job array (sbatch --array=1-N)}"
 prover=${IMPACTCERT:-impactcert}
-"$prover" verify --alpha-range 0,0.3333 --quiet \
+"$prover" verify --alpha-range 0,0.3333333324 --quiet \
   --shard "$SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT" \
   --jobs "${SLURM_CPUS_PER_TASK:-1}" --out parts

@@ -1,7 +1,7 @@
 //! `impactcert bench`: the reference runs, timed (best of `repeat`), with boxes per second —
 //! the figures the README reports.
 //!
-//! - the oscillator, all four claims on α ∈ [0, 0.3333] (the main job of the README);
+//! - the oscillator, all four claims on α ∈ [0, 0.3333333324] (the main job of the README);
 //! - the puck at the seed's experiment (α = 0.7, x* = 11, h = 31, poles 0.2–0.5).
 
 use crate::cli::common::{emit, Error};
@@ -46,15 +46,8 @@ fn default_request(params: crate::cover::Boxd, gain: Option<Vec<Vec<f64>>>) -> R
     Request {
         params,
         claims: Vec::new(),
-        limits: crate::claim::Limits {
-            max_depth: 56,
-            max_boxes: 1 << 18,
-        },
-        tiles: crate::tiling::TileBudget {
-            max_tiles: 65_536,
-            max_total_boxes: 1 << 25,
-            min_width: 1e-12,
-        },
+        limits: crate::claim::Limits::DEFAULT,
+        tiles: crate::tiling::TileBudget::DEFAULT,
         gain,
         shard: None,
     }
@@ -74,7 +67,7 @@ pub fn run(jobs: Option<usize>, repeat: usize) -> Result<i32, Error> {
         .map_err(|e| Error::input(e.to_string()))?;
     let osc = crate::cli::verify::model("supremum", "1")?;
     let osc_req = default_request(
-        crate::cover::Boxd::new(&[(0.0, crate::cli::common::number("0.3333", false, "")?)]),
+        crate::cover::Boxd::new(&[(0.0, crate::cli::common::number("0.3333333324", false, "")?)]),
         None,
     );
     let puck = crate::cli::puck::model(crate::cli::puck::UStar::Derived)?;
@@ -91,7 +84,7 @@ pub fn run(jobs: Option<usize>, repeat: usize) -> Result<i32, Error> {
     let runs = pool.install(|| -> Result<Vec<Timed>, Error> {
         Ok(vec![
             time(
-                "verify --alpha-range 0,0.3333 (all claims)",
+                "verify (all claims, alpha in [0, 0.3333333324])",
                 repeat,
                 &|| run::run(&osc, &osc_req, &|_, _, _, _| {}),
             )?,

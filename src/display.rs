@@ -29,6 +29,11 @@ pub fn directed(x: f64, sig: usize, dir: Dir) -> String {
     if x == 0.0 {
         return "0".into();
     }
+    format_rational(&rounded(x, sig, dir), sig.max(1))
+}
+
+/// The decimal of `sig` significant digits next to the finite, nonzero `x` in direction `dir`.
+fn rounded(x: f64, sig: usize, dir: Dir) -> Rational {
     let exact = Rational::from_f64(x).unwrap_or_default();
     let mut exp = x.abs().log10().floor() as i32;
     // log10 may be off by one near powers of ten: make 10^exp ≤ |x| < 10^(exp + 1) exactly.
@@ -65,8 +70,7 @@ pub fn directed(x: f64, sig: usize, dir: Dir) -> String {
             }
         }
     };
-    let value = Rational::from(int) / scale;
-    format_rational(&value, sig as usize)
+    Rational::from(int) / scale
 }
 
 fn pow10(e: u32) -> Rational {
@@ -135,16 +139,54 @@ pub fn upper(x: f64) -> String {
     directed(x, 8, Dir::Up)
 }
 
-/// A proved range, its ends rounded inward: "[lo, hi]", or "= x" for a point printed exactly.
-pub fn range(lo: f64, hi: f64) -> String {
-    if lo == hi {
-        return format!("{}", lo);
+/// The fewest significant digits (8 unless a shorter decimal is within one unit in the last
+/// place of `x`, as the decimals a user types are: then at most 12) with which `x` rounded in
+/// direction `dir` is shown.
+fn digits_for(x: f64, dir: Dir) -> usize {
+    if !x.is_finite() || x == 0.0 {
+        return 8;
     }
-    format!(
-        "[{}, {}]",
-        directed(lo, 8, Dir::Up),
-        directed(hi, 8, Dir::Down)
-    )
+    let exact = Rational::from_f64(x).unwrap_or_default();
+    let ulp = Rational::from_f64((x.abs().next_up() - x.abs()).abs()).unwrap_or_default();
+    (1..=12)
+        .find(|&sig| Rational::from(&rounded(x, sig, dir) - &exact).abs() <= ulp)
+        .unwrap_or(8)
+}
+
+/// A proved range, its ends rounded inward (its lower end up, its upper end down): "[lo, hi]",
+/// or one decimal when the inward decimals meet (a point, or the one-ulp enclosure of a decimal
+/// the user gave). An end that is a short decimal within one ulp (what the user typed) shows as
+/// that decimal; others have 8 digits, more where the two ends would cross.
+pub fn range(lo: f64, hi: f64) -> String {
+    let exact = |x: f64| Rational::from_f64(x).unwrap_or_default();
+    if lo == hi {
+        // The exact value: a binary64 has a finite decimal expansion.
+        if !lo.is_finite() || lo == 0.0 {
+            return directed(lo, 8, Dir::Down);
+        }
+        let sig = (1..=800)
+            .find(|&sig| rounded(lo, sig, Dir::Down) == exact(lo))
+            .unwrap_or(800);
+        return directed(lo, sig, Dir::Down);
+    }
+    let value = |x: f64, sig: usize, dir: Dir| {
+        if x.is_finite() && x != 0.0 {
+            rounded(x, sig, dir)
+        } else {
+            exact(if x.is_finite() { x } else { 0.0 })
+        }
+    };
+    let (mut a, mut b) = (digits_for(lo, Dir::Up), digits_for(hi, Dir::Down));
+    while lo.is_finite() && hi.is_finite() && value(lo, a, Dir::Up) > value(hi, b, Dir::Down) {
+        a = a.max(b) + 1;
+        b = a;
+    }
+    let (l, h) = (directed(lo, a, Dir::Up), directed(hi, b, Dir::Down));
+    if l == h {
+        l
+    } else {
+        format!("[{l}, {h}]")
+    }
 }
 
 /// "1 box", "2 boxes".
@@ -182,6 +224,25 @@ mod tests {
             .unwrap();
         assert!(shown <= third);
         assert_eq!(range(0.25, 0.25), "0.25");
+        // The exact decimal of a binary64 point.
+        assert_eq!(
+            range(0.1, 0.1),
+            "0.1000000000000000055511151231257827021181583404541015625"
+        );
+        // What the user typed, enclosed outward by one ulp, shows as typed.
+        let typed = crate::model::file::bound("0.3333333324", "test").unwrap();
+        let (l, h) = (typed.to_f64(true), typed.to_f64(false));
+        assert_eq!(range(l, h), "0.3333333324");
+        assert_eq!(range(0.0, h), "[0, 0.3333333324]");
+        // Tile ends that are not short decimals keep 8 digits, more where they would cross.
+        let x = 0.333_170_572_916_666_6_f64;
+        assert_eq!(range(x, 0.34), "[0.33317058, 0.34]");
+        let y = x.next_up().next_up();
+        let s = range(x, y);
+        let t = s.trim_matches(|c| c == '[' || c == ']');
+        let (a, b) = t.split_once(", ").unwrap_or((t, t));
+        let (a, b) = (a.parse::<f64>().unwrap(), b.parse::<f64>().unwrap());
+        assert!(x <= a && a <= b && b <= y, "{s}");
     }
 
     #[test]

@@ -48,6 +48,16 @@ pub struct TileBudget {
     pub min_width: f64,
 }
 
+impl TileBudget {
+    /// The defaults of the command line (`--max-tiles`, `--max-total-boxes`,
+    /// `--min-tile-width`).
+    pub const DEFAULT: TileBudget = TileBudget {
+        max_tiles: 65_536,
+        max_total_boxes: 1 << 25,
+        min_width: 1e-12,
+    };
+}
+
 /// Progress of a tiling: tiles settled, cover leaves, and the fraction of the box settled.
 pub type Progress<'a> = &'a (dyn Fn(usize, u64, f64) + Sync);
 

@@ -377,6 +377,40 @@ fn attraction_alone_is_refuted() {
     );
 }
 
+/// The hard end of the theorem: attraction is certified up to 0.3333333324 > 1/3 − 10⁻⁹, and
+/// refuted from 0.333333334 < 1/3 + 10⁻⁹ on, every tile by a certified period-2 orbit; both
+/// certificates are valid.
+#[test]
+fn attraction_is_decided_within_a_billionth_of_a_third() {
+    for (range, code, status) in [
+        ("0.3333333,0.3333333324", 0, "certified"),
+        ("0.333333334,0.3333334", 1, "refuted"),
+    ] {
+        let dir = tempdir();
+        let r = impactcert(&[
+            "verify",
+            "--alpha-range",
+            range,
+            "--claims",
+            "attraction",
+            "--format",
+            "json",
+            "-q",
+            "--out",
+            s(dir.path()),
+        ])
+        .expect(code);
+        let j = r.json();
+        let (lo, hi) = range.split_once(',').unwrap();
+        let whole = serde_json::json!([[[lo.parse::<f64>().unwrap(), hi.parse::<f64>().unwrap()]]]);
+        let attraction = &j["claims"][1];
+        assert_eq!(attraction["status"], status, "{j}");
+        assert_eq!(attraction[status], whole, "{j}");
+        assert_eq!(attraction["undecided"], serde_json::json!([]), "{j}");
+        assert_valid(&only_certificate(dir.path()), &["certified", status]);
+    }
+}
+
 #[test]
 fn attraction_alone_certificate_is_valid() {
     let dir = tempdir();

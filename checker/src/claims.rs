@@ -500,7 +500,12 @@ impl<'m> Claim<'m> {
             );
             ensure!(s == 1 || rec.refutation.is_none(), "tile {i}: a refutation in a tile that is not refuted");
             let r = match &mut self.kind {
-                Kind::Fixed(f) => f.tile(&leaf.bx, rec, s, &mut self.fig.4),
+                Kind::Fixed(f) => {
+                    let mut fig = (self.fig.2, std::mem::take(&mut self.fig.4));
+                    let r = f.tile(&leaf.bx, rec, s, &mut fig);
+                    (self.fig.2, self.fig.4) = fig;
+                    r
+                }
                 _ => self.tile(&leaf.bx, rec, s),
             };
             r.map_err(|e| format!("tile {i} (parameters {}): {e}", show(&leaf.bx)))?;
@@ -517,7 +522,12 @@ impl<'m> Claim<'m> {
         }
         let (sup, radius, lambda, returns, mut figures) = std::mem::take(&mut self.fig);
         figures.extend(sup.iter().map(|s| format!("bound <= {} on every certified tile", bound(s, true))));
-        figures.extend(radius.zip(lambda).map(|(r, l)| format!("radius >= {r:?}, λ <= {l:?}")));
+        let dec = |x: f64, up: bool| crate::num::decimal(&rug::Float::with_val(53, x), up, 10);
+        figures.extend(match (radius, lambda) {
+            (Some(r), Some(l)) => Some(format!("radius >= {}, λ <= {}", dec(r, false), dec(l, true))),
+            (None, Some(l)) => Some(format!("spectral radius < {} on every certified tile", dec(l, true))),
+            _ => None,
+        });
         figures.extend(returns.map(|n| format!("N = {n} returns")));
         Ok(Report { name: self.name.clone(), kind: j.kind.clone(), status: STATUS[st], outcomes: out, figures })
     }

@@ -188,17 +188,24 @@ impl<'m> Fixed<'m> {
     }
 
     /// Checks one tile (s: 0 certified, 1 refuted, 2 undecided: an undecided tile must fail).
-    pub fn tile(&mut self, p: &Bx, rec: &json::Tile, s: usize, notes: &mut Vec<String>) -> R<()> {
+    pub fn tile(&mut self, p: &Bx, rec: &json::Tile, s: usize, fig: &mut (Option<f64>, Vec<String>)) -> R<()> {
         ensure!(rec.covers.is_empty(), "this claim kind has no covers");
         let d: Data = rec.data.as_deref().map_or(Ok(Data::default()), |d| json::read(d, "tile data"))?;
-        match (s, self.prove(p, &d, rec.refutation.as_ref(), s, notes)) {
+        match (s, self.prove(p, &d, rec.refutation.as_ref(), s, fig)) {
             (2, Ok(())) => Err("an undecided tile passes every tile condition".into()),
             (2, _) => Ok(()),
             (_, r) => r,
         }
     }
 
-    fn prove(&mut self, p: &Bx, d: &Data, r: Option<&Refutation>, s: usize, notes: &mut Vec<String>) -> R<()> {
+    fn prove(
+        &mut self,
+        p: &Bx,
+        d: &Data,
+        r: Option<&Refutation>,
+        s: usize,
+        fig: &mut (Option<f64>, Vec<String>),
+    ) -> R<()> {
         let n = self.m.state.len();
         match (self.kind.as_str(), self.fp.clone(), r) {
             ("fixed-point", Fp::Exact(..), Some(Refutation::Residual(k))) => {
@@ -246,7 +253,7 @@ impl<'m> Fixed<'m> {
                 let sym = (0..n).all(|a| (0..n).all(|b| pm[a][b] == pm[b][a]));
                 let ok = sym && (0.0..=1.0).contains(&lambda) && cholesky(&pi) && stein(&pi, &j, lambda);
                 ensure!(ok, "Stein: λ <= 1, P ≻ 0 and λ²P - JᵀPJ ≻ 0 not all proved");
-                notes.push(format!("spectral radius < {lambda:?}"));
+                fig.0 = Some(fig.0.unwrap_or(lambda).max(lambda));
                 Ok(())
             }
             ("controllability", _, None) => {
@@ -265,7 +272,8 @@ impl<'m> Fixed<'m> {
                     d.gain.is_none() && (both.pos(true) || both.neg(true)),
                     "the minor [{a:e}, {b:e}] is not certainly nonzero"
                 );
-                notes.push(format!("minor in [{a:e}, {b:e}]"));
+                let dec = |x: f64, up: bool| crate::num::decimal(&rug::Float::with_val(53, x), up, 10);
+                fig.1.push(format!("minor in [{}, {}]", dec(a, false), dec(b, true)));
                 Ok(())
             }
             _ => Err("this tile's refutation or status does not fit the claim".into()),

@@ -154,8 +154,24 @@ pub fn check_file(path: &std::path::Path) -> Checked {
 
 const VERDICTS: [&str; 4] = ["valid", "rejected", "malformed", "unreadable"];
 
+/// The union of boxes with every two that share a face along one side (equal elsewhere) joined.
+fn joined(v: &[tree::Bx]) -> Vec<tree::Bx> {
+    let mut v = v.to_vec();
+    let meet = |a: &tree::Bx, b: &tree::Bx| {
+        let differ: Vec<usize> = (0..a.len()).filter(|&d| a[d] != b[d]).collect();
+        matches!(differ[..], [d] if a[d][1] == b[d][0] || b[d][1] == a[d][0]).then(|| differ[0])
+    };
+    while let Some((i, j, d)) =
+        (0..v.len()).find_map(|i| (i + 1..v.len()).find_map(|j| meet(&v[i], &v[j]).map(|d| (i, j, d))))
+    {
+        let b = v.remove(j);
+        v[i][d] = [v[i][d][0].min(b[d][0]), v[i][d][1].max(b[d][1])];
+    }
+    v
+}
+
 fn boxes(v: &[tree::Bx]) -> String {
-    let s: Vec<String> = v.iter().map(|b| tree::show(b)).collect();
+    let s: Vec<String> = joined(v).iter().map(|b| tree::show(b)).collect();
     if s.is_empty() {
         "none".into()
     } else {
@@ -183,7 +199,7 @@ pub fn text(file: &str, c: &Checked) -> String {
 /// The JSON record of one file (one line).
 pub fn record(file: &str, c: &Checked) -> String {
     let end = |x: f64| if x.is_finite() { json!(x) } else { json!(if x > 0.0 { "inf" } else { "-inf" }) };
-    let bx = |v: &[tree::Bx]| v.iter().map(|b| b.iter().map(|s| [end(s[0]), end(s[1])]).collect()).collect();
+    let bx = |v: &[tree::Bx]| joined(v).iter().map(|b| b.iter().map(|s| [end(s[0]), end(s[1])]).collect()).collect();
     let claim = |r: &claims::Report| {
         let o: Vec<Vec<Vec<[serde_json::Value; 2]>>> = r.outcomes.iter().map(|v| bx(v)).collect();
         let o = json!({"certified": o[0], "refuted": o[1], "undecided": o[2]});

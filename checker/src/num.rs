@@ -503,8 +503,26 @@ fn sinc_far(x: &Iv, n: u32) -> Iv {
 /// A binary64 upper (or lower) bound of an endpoint, in round-trip form: the shortest decimal
 /// of the next binary64 value beyond it, which lies strictly beyond the endpoint.
 pub fn bound(x: &Float, up: bool) -> String {
-    let f = x.to_f64_round(if up { Round::Up } else { Round::Down });
-    format!("{:e}", if up { f.next_up() } else { f.next_down() })
+    decimal(x, up, 10)
+}
+
+/// `x` as a decimal of `digits` significant digits rounded up or down (MPFR's exact output).
+pub fn decimal(x: &Float, up: bool, digits: usize) -> String {
+    if !x.is_normal() {
+        return if x.is_infinite() {
+            format!("{}inf", if x.is_sign_negative() { "-" } else { "" })
+        } else {
+            "0".into()
+        };
+    }
+    let s = x.to_string_radix_round(10, Some(digits), if up { Round::Up } else { Round::Down });
+    let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+    let m = if m.contains('.') { m.trim_end_matches('0').trim_end_matches('.') } else { m };
+    if e == "0" {
+        m.into()
+    } else {
+        format!("{m}e{e}")
+    }
 }
 
 #[cfg(test)]
@@ -549,8 +567,10 @@ mod tests {
         e.set(f64::INFINITY, f64::NEG_INFINITY);
         assert!(op(BOp::Add, &e, &Iv::int(1)).is_empty() && !e.le(&Iv::int(1)) && !Iv::int(1).le(&e));
         assert!(fun(Fn1::Sqrt, &e).is_empty() && fun(Fn1::Log, &e).is_empty());
-        assert_eq!(bound(&Float::with_val(PREC, 0.5), true), "5.000000000000001e-1");
-        assert_eq!(bound(&Float::with_val(PREC, -0.5), false), "-5.000000000000001e-1");
+        assert_eq!(bound(&Float::with_val(PREC, 0.5), true), "5e-1");
+        let third = Float::with_val(PREC, 1) / 3;
+        assert_eq!((bound(&third, true), bound(&third, false)), ("3.333333334e-1".into(), "3.333333333e-1".into()));
+        assert_eq!(bound(&(-third), true), "-3.333333333e-1");
     }
 
     #[test]

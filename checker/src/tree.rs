@@ -29,9 +29,10 @@ pub fn split(bx: &Bx, d: usize) -> Option<(Bx, Bx)> {
     Some((l, u))
 }
 
-/// A box as text, every end in round-trip form.
+/// A box as text, its ends rounded inward to 17 digits (what is shown lies in the box).
 pub fn show(bx: &[[f64; 2]]) -> String {
-    let s: Vec<String> = bx.iter().map(|[a, b]| format!("[{a:?}, {b:?}]")).collect();
+    let end = |x: f64, up: bool| crate::num::decimal(&rug::Float::with_val(53, x), up, 17);
+    let s: Vec<String> = bx.iter().map(|[a, b]| format!("[{}, {}]", end(*a, true), end(*b, false))).collect();
     s.join(" × ")
 }
 

@@ -106,10 +106,10 @@ fn hand_written_certificates_are_valid() {
     assert!(c.claims.iter().all(|r| r.status == "certified"));
     let text = impactcheck::text("f.json", &c);
     assert!(
-        text.contains("f.json: valid") && text.contains("q = x^2") && text.contains("radius >= 0.5, λ <= 0.6"),
+        text.contains("f.json: valid") && text.contains("q = x^2") && text.contains("radius >= 5e-1, λ <= 6e-1"),
         "{text}"
     );
-    assert!(text.contains("N = 2 returns") && text.contains("bound <= -4.9999999999999994e-1"), "{text}");
+    assert!(text.contains("N = 2 returns") && text.contains("bound <= -5e-1"), "{text}");
     let rec: Value = serde_json::from_str(&impactcheck::record("f.json", &c)).unwrap();
     assert_eq!(rec["claims"][0]["outcomes"]["certified"], json!([[[0.0, 0.9]]]));
 }

@@ -36,8 +36,13 @@ const DIGITS: &[u8] = b"0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrst
 /// `None` where the image is not proved.
 type Located = Option<Vec<(usize, Vec<I>)>>;
 
-/// Refinement rounds without fewer unranked leaves before a tile is given up.
-const PATIENCE: u32 = 40;
+/// A tile that can still be split is given up (and split) once the leaves on cycles of its
+/// graph number at least this many and this many times the fewest seen: cycles that multiply
+/// under refinement are not broken by it (the tile's parameter width keeps them; measured on
+/// the oscillator near α = 1/3: such counts double every round, while the cycles of a
+/// provable tile stay at a steady count as they move towards the point they avoid).
+const CYCLES_GROWN: usize = 8;
+const CYCLES_MANY: usize = 64;
 
 /// A leaf whose image meets more leaves than this is refined instead of ranked.
 const MAX_SUCCESSORS: usize = 256;
@@ -472,8 +477,7 @@ impl TileProver for Prover {
         let mut fresh: Vec<Vec<usize>> = arenas.iter().map(|_| vec![0]).collect();
         let mut ranks: Vec<std::collections::HashMap<usize, u32>> =
             vec![Default::default(); arenas.len()];
-        let mut stall = 0;
-        let mut last_unranked = usize::MAX;
+        let mut fewest_on_cycles = usize::MAX;
         let mut images: std::collections::HashMap<(usize, usize), Located> = Default::default();
         for _round in 0..400 {
             // Classify fresh leaves, splitting those that are too large.
@@ -601,15 +605,6 @@ impl TileProver for Prover {
                 data["returns"] = json!(rank.iter().flatten().max().copied().unwrap_or(0));
                 return TileOutcome::from_covers(covers, Some(data));
             }
-            if unranked.len() >= last_unranked {
-                stall += 1;
-            } else {
-                stall = 0;
-            }
-            last_unranked = unranked.len();
-            if stall >= PATIENCE || total as u64 > run.limits.max_boxes {
-                break;
-            }
             // Refine the leaves on cycles of the graph and those whose image failed; the
             // leaves that merely lead to them are ranked once the cycles are broken.
             let on_cycles = cyclic(&succ, &index);
@@ -618,6 +613,12 @@ impl TileProver for Prover {
                 .copied()
                 .filter(|&i| succ[i].is_none() || on_cycles[i])
                 .collect();
+            fewest_on_cycles = fewest_on_cycles.min(to_split.len());
+            let multiplying =
+                to_split.len() >= CYCLES_MANY && to_split.len() > CYCLES_GROWN * fewest_on_cycles;
+            if total as u64 > run.limits.max_boxes || (run.splittable && multiplying) {
+                break;
+            }
             let to_split = if to_split.is_empty() {
                 unranked.clone()
             } else {

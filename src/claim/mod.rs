@@ -694,6 +694,15 @@ pub struct Limits {
     pub max_boxes: u64,
 }
 
+impl Limits {
+    /// The defaults of the command line (`--max-depth`, `--max-boxes`): deep enough for the
+    /// oscillator's attraction within 10⁻¹³ of α = 1/3 (`proofs/attraction.md`).
+    pub const DEFAULT: Limits = Limits {
+        max_depth: 96,
+        max_boxes: 1 << 18,
+    };
+}
+
 /// The outcome of one tile.
 #[derive(Clone, Debug)]
 pub enum Status {

@@ -81,19 +81,19 @@ pub struct RunArgs {
     #[arg(long, short)]
     pub quiet: bool,
     /// Deepest box of a cover (splits from its root).
-    #[arg(long, value_name = "D", default_value_t = 56)]
+    #[arg(long, value_name = "D", default_value_t = Limits::DEFAULT.max_depth)]
     pub max_depth: u32,
     /// Most boxes in one cover; boxes still undecided there are reported as undecided.
-    #[arg(long, value_name = "N", default_value_t = 1 << 18)]
+    #[arg(long, value_name = "N", default_value_t = Limits::DEFAULT.max_boxes)]
     pub max_boxes: u64,
     /// Most parameter tiles per claim.
-    #[arg(long, value_name = "N", default_value_t = 65_536)]
+    #[arg(long, value_name = "N", default_value_t = TileBudget::DEFAULT.max_tiles)]
     pub max_tiles: usize,
     /// Most boxes over all tiles of a claim before tiles stop being split.
-    #[arg(long, value_name = "N", default_value_t = 1 << 25)]
+    #[arg(long, value_name = "N", default_value_t = TileBudget::DEFAULT.max_total_boxes)]
     pub max_total_boxes: u64,
     /// Tiles narrower than this along every parameter are not split again.
-    #[arg(long, value_name = "W", default_value_t = 1e-12)]
+    #[arg(long, value_name = "W", default_value_t = TileBudget::DEFAULT.min_width)]
     pub min_tile_width: f64,
     /// Prove only shard I of N of the top parameter tiles and write a partial certificate
     /// (`impactcert merge` joins the N parts into the certificate of the whole run).

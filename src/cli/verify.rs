@@ -19,11 +19,12 @@ pub const PAPER_BOUND: &str =
 /// Arguments of `verify`.
 #[derive(Debug, Args)]
 pub struct VerifyArgs {
-    /// Range LO,HI of the restitution α, 0 ≤ LO ≤ HI < 1 (a point: LO,LO or a single value).
+    /// Range LO,HI of the restitution α, 0 ≤ LO ≤ HI < 1 (a point: LO,LO or a single value); the
+    /// default contains [0, 1/3 − 10⁻⁹], the range of the theorem (proofs/README.md).
     #[arg(
         long,
         value_name = "LO,HI",
-        default_value = "0,0.3333",
+        default_value = "0,0.3333333324",
         allow_hyphen_values = true
     )]
     pub alpha_range: String,
