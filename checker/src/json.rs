@@ -182,45 +182,10 @@ pub fn canonical(v: &Value, out: &mut String) {
     }
 }
 
-/// The SHA-256 digest of `data` (FIPS 180-4), as lowercase hex. Its constants are the first
-/// 32 bits of the fractional parts of the cube roots (square roots for h) of the first 64 (8)
-/// primes, computed exactly with integer roots.
+/// The SHA-256 digest of `data` (FIPS 180-4), as lowercase hex.
 pub fn sha256(data: &[u8]) -> String {
-    let primes: Vec<u128> = (2u128..312).filter(|p| (2..*p).all(|d| p % d != 0)).collect();
-    let root = |x: u128, k: u32| {
-        let (mut lo, mut hi) = (0u128, 1u128 << 36);
-        while hi - lo > 1 {
-            *(if ((lo + hi) / 2).pow(k) <= x { &mut lo } else { &mut hi }) = (lo + hi) / 2;
-        }
-        lo as u32
-    };
-    let k: Vec<u32> = primes.iter().map(|p| root(p << 96, 3)).collect();
-    let mut h: Vec<u32> = primes[..8].iter().map(|p| root(p << 64, 2)).collect();
-    let mut msg = data.to_vec();
-    msg.push(0x80);
-    msg.resize(msg.len() + (120 - msg.len() % 64) % 64, 0);
-    msg.extend_from_slice(&((data.len() as u64).wrapping_mul(8)).to_be_bytes());
-    for block in msg.chunks_exact(64) {
-        let mut w: Vec<u32> = block.chunks_exact(4).map(|c| u32::from_be_bytes([c[0], c[1], c[2], c[3]])).collect();
-        for i in 16..64 {
-            let s0 = w[i - 15].rotate_right(7) ^ w[i - 15].rotate_right(18) ^ (w[i - 15] >> 3);
-            let s1 = w[i - 2].rotate_right(17) ^ w[i - 2].rotate_right(19) ^ (w[i - 2] >> 10);
-            w.push(w[i - 16].wrapping_add(s0).wrapping_add(w[i - 7]).wrapping_add(s1));
-        }
-        let mut s = h.clone();
-        for i in 0..64 {
-            let s1 = s[4].rotate_right(6) ^ s[4].rotate_right(11) ^ s[4].rotate_right(25);
-            let ch = (s[4] & s[5]) ^ (!s[4] & s[6]);
-            let t1 = s[7].wrapping_add(s1).wrapping_add(ch).wrapping_add(k[i]).wrapping_add(w[i]);
-            let s0 = s[0].rotate_right(2) ^ s[0].rotate_right(13) ^ s[0].rotate_right(22);
-            let maj = (s[0] & s[1]) ^ (s[0] & s[2]) ^ (s[1] & s[2]);
-            s.rotate_right(1);
-            s[4] = s[4].wrapping_add(t1);
-            s[0] = t1.wrapping_add(s0.wrapping_add(maj));
-        }
-        h.iter_mut().zip(s).for_each(|(a, b)| *a = a.wrapping_add(b));
-    }
-    h.iter().map(|x| format!("{x:08x}")).collect()
+    use sha2::Digest;
+    sha2::Sha256::digest(data).iter().map(|b| format!("{b:02x}")).collect()
 }
 
 #[cfg(test)]

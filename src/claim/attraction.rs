@@ -425,6 +425,18 @@ impl TileProver for Prover {
             max_depth: run.limits.max_depth,
             max_leaves: run.limits.max_boxes,
         };
+        // A refutation needs only some certified ellipsoid that its orbit stays outside.
+        if self.refute.is_some() {
+            if let Some((d, ccover)) = self.contraction.search_small(tile, None, budget) {
+                if let Some(r) = self.refutation(&d, tile, run.model) {
+                    let mut o = TileOutcome::from_covers(vec![ccover], Some(d.to_json()));
+                    o.status = Status::Refuted;
+                    o.refutation = Some(r);
+                    o.split_may_help = false;
+                    return o;
+                }
+            }
+        }
         let Some((d, ccover)) = self.contraction.search(tile, None, budget) else {
             let may_help = self.contraction.contracting_somewhere(tile, None);
             return TileOutcome::undecided(

@@ -284,11 +284,32 @@ impl Contraction {
         gain: Option<&[Vec<f64>]>,
         budget: Budget,
     ) -> Option<(Data, CoverRecord)> {
+        self.search_sized(tile, gain, budget, true)
+    }
+
+    /// A small ellipsoid, the first radius tried (a claim that only needs some certified
+    /// ellipsoid, such as a refutation that stays outside it, saves the search for the largest).
+    pub fn search_small(
+        &self,
+        tile: &Boxd,
+        gain: Option<&[Vec<f64>]>,
+        budget: Budget,
+    ) -> Option<(Data, CoverRecord)> {
+        self.search_sized(tile, gain, budget, false)
+    }
+
+    fn search_sized(
+        &self,
+        tile: &Boxd,
+        gain: Option<&[Vec<f64>]>,
+        budget: Budget,
+        largest: bool,
+    ) -> Option<(Data, CoverRecord)> {
         let (p, lam0) = self.shape(tile, gain)?;
         // A tight λ first; a looser one when the Jacobian varies over the tile.
-        [0.25, 0.75]
-            .into_iter()
-            .find_map(|t| self.search_with(&p, lam0 + t * (1.0 - lam0), tile, gain, budget))
+        [0.25, 0.75].into_iter().find_map(|t| {
+            self.search_with(&p, lam0 + t * (1.0 - lam0), tile, gain, budget, largest)
+        })
     }
 
     fn search_with(
@@ -298,6 +319,7 @@ impl Contraction {
         tile: &Boxd,
         gain: Option<&[Vec<f64>]>,
         budget: Budget,
+        largest: bool,
     ) -> Option<(Data, CoverRecord)> {
         let p = p.to_vec();
         let trial = Budget {
@@ -319,14 +341,20 @@ impl Contraction {
         let scale = (0..self.n)
             .map(|i| (1.0 + c[i].mag()) / diag[i].max(1e-300).sqrt())
             .fold(f64::INFINITY, f64::min);
+        // Grow by GROWTH until a cover fails, then bisect geometrically: the radius found is
+        // within a factor GROWTH^(1/64) (3 %) of the largest the covers prove.
+        const GROWTH: f64 = 8.0;
         let mut r = 1e-6 * scale;
+        if !largest {
+            return attempt(r);
+        }
         let mut best = None;
         let mut fail = None;
-        for _ in 0..60 {
+        for _ in 0..30 {
             match attempt(r) {
                 Some(ok) => {
                     best = Some(ok);
-                    r *= 2.0;
+                    r *= GROWTH;
                 }
                 None => {
                     fail = Some(r);
@@ -336,7 +364,7 @@ impl Contraction {
         }
         let (mut lo, mut hi) = (best.as_ref()?.0.radius, fail?);
         for _ in 0..6 {
-            let m = 0.5 * (lo + hi);
+            let m = (lo * hi).sqrt();
             match attempt(m) {
                 Some(ok) => {
                     lo = m;

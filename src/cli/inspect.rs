@@ -5,6 +5,7 @@
 //! `inspect` reads a certificate; it does not check it (`impactcheck` does).
 
 use super::common::{emit, Error, Format};
+use super::report::box_text;
 use crate::cover::Boxd;
 use clap::Args;
 use serde_json::{json, Value};
@@ -55,20 +56,6 @@ pub fn boxd(v: &Value) -> Boxd {
         .map(|a| a.iter().map(|s| (num(&s[0]), num(&s[1]))).collect())
         .unwrap_or_default();
     Boxd::new(&sides)
-}
-
-fn box_text(names: &[String], b: &Boxd) -> String {
-    (0..b.dims())
-        .map(|d| {
-            let n = names.get(d).map(|s| s.as_str()).unwrap_or("?");
-            if b.lo[d] == b.hi[d] {
-                format!("{n} = {}", b.lo[d])
-            } else {
-                format!("{n} ∈ {}", crate::display::range(b.lo[d], b.hi[d]))
-            }
-        })
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
 fn letters(code: &str) -> String {

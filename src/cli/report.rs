@@ -11,14 +11,15 @@ use crate::run::{ClaimResult, Outcome};
 use serde_json::{json, Value};
 
 /// A parameter box for people: "alpha ∈ [0, 0.33329999], xs = 11".
-pub fn box_text(model: &Model, b: &Boxd) -> String {
+pub fn box_text(names: &[String], b: &Boxd) -> String {
     (0..b.dims())
         .map(|d| {
-            let name = &model.parameters[d].var.name;
-            if b.lo[d] == b.hi[d] {
-                format!("{name} = {}", b.lo[d])
+            let name = names.get(d).map_or("?", |s| s.as_str());
+            let shown = range(b.lo[d], b.hi[d]);
+            if shown.starts_with('[') {
+                format!("{name} ∈ {shown}")
             } else {
-                format!("{name} ∈ {}", range(b.lo[d], b.hi[d]))
+                format!("{name} = {shown}")
             }
         })
         .collect::<Vec<_>>()
@@ -71,7 +72,7 @@ fn listed(model: &Model, boxes: &[Boxd]) -> String {
     let mut s = boxes
         .iter()
         .take(MAX_LISTED)
-        .map(|b| box_text(model, b))
+        .map(|b| box_text(&model.parameter_names(), b))
         .collect::<Vec<_>>()
         .join(" and ");
     if boxes.len() > MAX_LISTED {
@@ -257,7 +258,7 @@ pub fn render(
                 "{}: {} ({})\n",
                 model.name,
                 model.title,
-                box_text(model, params)
+                box_text(&model.parameter_names(), params)
             );
             if !model.units.is_empty() {
                 s.push_str(&format!("units: {}\n", model.units));
