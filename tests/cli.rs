@@ -411,6 +411,38 @@ fn attraction_is_decided_within_a_billionth_of_a_third() {
     }
 }
 
+/// Near α = 0 the paper's bound is ≥ 0 (no loss claimed): the tiles there are refuted by the
+/// bound itself, and the checker accepts that refutation (it used to demand sup B < 0 on every
+/// tile, refuted ones included, and rejected the file).
+#[test]
+fn a_bound_refutation_is_accepted_by_the_checker() {
+    let dir = tempdir();
+    let r = impactcert(&[
+        "verify",
+        "--alpha-range",
+        "0,0.01",
+        "--claims",
+        "energy-loss",
+        "--energy-loss-bound",
+        "paper",
+        "--format",
+        "json",
+        "-q",
+        "--out",
+        s(dir.path()),
+    ])
+    .expect(1);
+    let j = r.json();
+    assert_eq!(j["claims"][0]["status"], "refuted", "{j}");
+    let cert = read_json(&only_certificate(dir.path()));
+    let tiles = cert["claims"][0]["tiles"]["records"].as_array().unwrap();
+    assert!(
+        tiles.iter().any(|t| t["refutation"]["bound"].is_object()),
+        "no bound refutation: {cert}"
+    );
+    assert_valid(&only_certificate(dir.path()), &["refuted"]);
+}
+
 #[test]
 fn attraction_alone_certificate_is_valid() {
     let dir = tempdir();

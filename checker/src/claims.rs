@@ -577,7 +577,11 @@ impl<'m> Claim<'m> {
                 if s == 0 && b.neg(true) && self.fig.0.as_ref().is_none_or(|x| b.hi > *x) {
                     self.fig.0 = Some(b.hi.clone());
                 }
-                b.neg(true).then_some(None).ok_or(format!("tile condition sup bound < 0 fails: bound {}", show_iv(&b)))
+                // A certified tile needs the bound negative; a refuted one carries its own proof
+                // (a witness, or a parameter where the bound is ≥ 0), an undecided one claims nothing.
+                (s != 0 || b.neg(true))
+                    .then_some(None)
+                    .ok_or(format!("tile condition sup bound < 0 fails: bound {}", show_iv(&b)))
             }
             Kind::Contraction(c) | Kind::Attraction { into: c, .. } => Ell::read(data, m, c.closed, n > 1).map(Some),
             _ => Ok(None),

@@ -218,8 +218,10 @@ impl Num for Iv {
         } else {
             (Float::new(PREC), Float::with_val(PREC, -&a.lo).max(&a.hi))
         };
-        self.lo.assign_round(lo.pow(k), Round::Down);
-        self.hi.assign_round(hi.pow(k), Round::Up);
+        // By reference: the power is computed in the direction given (by value, `pow` would
+        // round to nearest before the assignment).
+        self.lo.assign_round((&lo).pow(k), Round::Down);
+        self.hi.assign_round((&hi).pow(k), Round::Up);
         self.fix();
         if n < 0 {
             let p = self.clone();
@@ -535,6 +537,21 @@ mod tests {
     /// x contains q up to binary64 rounding of q.
     fn has(x: &Iv, q: f64) -> bool {
         x.lo <= q + 1e-15 * (1.0 + q.abs()) && q - 1e-15 * (1.0 + q.abs()) <= x.hi
+    }
+
+    /// xⁿ is rounded outward: the exact power of a 128-bit x lies in the enclosure, strictly
+    /// inside where it is not representable (a power rounded to nearest passed a false claim).
+    #[test]
+    fn integer_powers_round_outward() {
+        let x: Float = Float::with_val(PREC, 1) / 3u32;
+        let a = Iv { lo: x.clone(), hi: x.clone() };
+        for k in [2, 3, 5, 7] {
+            let mut r = a.clone();
+            r.powi(&a, k);
+            let exact = Rational::from(x.to_rational().unwrap().pow(k as u32));
+            let (lo, hi) = (r.lo.to_rational().unwrap(), r.hi.to_rational().unwrap());
+            assert!(lo < exact && exact < hi, "x^{k}: [{}, {}]", r.lo, r.hi);
+        }
     }
 
     #[test]
