@@ -548,7 +548,7 @@ mod tests {
         for k in [2, 3, 5, 7] {
             let mut r = a.clone();
             r.powi(&a, k);
-            let exact = Rational::from(x.to_rational().unwrap().pow(k as u32));
+            let exact = x.to_rational().unwrap().pow(k as u32);
             let (lo, hi) = (r.lo.to_rational().unwrap(), r.hi.to_rational().unwrap());
             assert!(lo < exact && exact < hi, "x^{k}: [{}, {}]", r.lo, r.hi);
         }
