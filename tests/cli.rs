@@ -99,6 +99,14 @@ fn read_json(p: &Path) -> Value {
 /// `impactcheck ARGS` in-process: (exit code, stdout, stderr). `impactcheck::run` installs a
 /// silent panic hook for the whole process; the default hook is put back after it, so that a
 /// failing assertion of these tests still prints its message.
+/// `impactcert verify ARGS --format json -q --out DIR`, expecting exit `code`: its report.
+fn verify_json(dir: &Path, args: &[&str], code: i32) -> Value {
+    let mut all = vec!["verify"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--format", "json", "-q", "--out", s(dir)]);
+    impactcert(&all).expect(code).json()
+}
+
 fn impactcheck(args: &[&str]) -> (i32, String, String) {
     let (mut out, mut err) = (Vec::new(), Vec::new());
     let code = impactcheck::run(
@@ -387,20 +395,11 @@ fn attraction_is_decided_within_a_billionth_of_a_third() {
         ("0.333333334,0.3333334", 1, "refuted"),
     ] {
         let dir = tempdir();
-        let r = impactcert(&[
-            "verify",
-            "--alpha-range",
-            range,
-            "--claims",
-            "attraction",
-            "--format",
-            "json",
-            "-q",
-            "--out",
-            s(dir.path()),
-        ])
-        .expect(code);
-        let j = r.json();
+        let j = verify_json(
+            dir.path(),
+            &["--alpha-range", range, "--claims", "attraction"],
+            code,
+        );
         let (lo, hi) = range.split_once(',').unwrap();
         let whole = serde_json::json!([[[lo.parse::<f64>().unwrap(), hi.parse::<f64>().unwrap()]]]);
         let attraction = &j["claims"][1];
@@ -417,22 +416,18 @@ fn attraction_is_decided_within_a_billionth_of_a_third() {
 #[test]
 fn a_bound_refutation_is_accepted_by_the_checker() {
     let dir = tempdir();
-    let r = impactcert(&[
-        "verify",
-        "--alpha-range",
-        "0,0.01",
-        "--claims",
-        "energy-loss",
-        "--energy-loss-bound",
-        "paper",
-        "--format",
-        "json",
-        "-q",
-        "--out",
-        s(dir.path()),
-    ])
-    .expect(1);
-    let j = r.json();
+    let j = verify_json(
+        dir.path(),
+        &[
+            "--alpha-range",
+            "0,0.01",
+            "--claims",
+            "energy-loss",
+            "--energy-loss-bound",
+            "paper",
+        ],
+        1,
+    );
     assert_eq!(j["claims"][0]["status"], "refuted", "{j}");
     let cert = read_json(&only_certificate(dir.path()));
     let tiles = cert["claims"][0]["tiles"]["records"].as_array().unwrap();
