@@ -1211,6 +1211,35 @@ fn completions_and_man_pages() {
     }
 }
 
+/// Slow poles: the fixed point does not depend on the gain and stays certified; the
+/// containment is undecided, and its reason says what failed (the smallest ellipsoid tried, and
+/// the rule its cover could not prove), not that nothing was attempted.
+#[test]
+fn puck_with_slow_poles_says_why_containment_is_undecided() {
+    let r = impactcert(&[
+        "puck",
+        "--poles",
+        "0.99,0.98,0.97,0.96",
+        "--no-certificate",
+        "--format",
+        "json",
+        "-q",
+    ])
+    .expect(3);
+    let j = r.json();
+    let got: Vec<(String, String)> = statuses(&j);
+    assert_eq!(got[0], ("fixed-point".into(), "certified".into()));
+    assert_eq!(got[3], ("containment".into(), "undecided".into()));
+    let reason = j["claims"][3]["undecided_tiles"][0]["reason"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    assert!(
+        reason.contains("the smallest ellipsoid tried") && reason.contains("‖Df‖_P ≤ λ"),
+        "{reason}"
+    );
+}
+
 /// The puck juggler at the seed's experiment (α = 0.7, x* = 11, h = 31, poles 0.2 … 0.5).
 #[test]
 fn puck_at_the_seed_experiment() {

@@ -322,10 +322,7 @@ impl Contraction {
         largest: bool,
     ) -> Option<(Data, CoverRecord)> {
         let p = p.to_vec();
-        let trial = Budget {
-            max_depth: budget.max_depth.min(24),
-            max_leaves: budget.max_leaves.min(1500),
-        };
+        let trial = Self::trial(budget);
         let attempt = |r: f64| -> Option<(Data, CoverRecord)> {
             let d = Data {
                 p: p.clone(),
@@ -335,16 +332,10 @@ impl Contraction {
             let c = self.cover(&d, tile, gain, trial)?;
             c.tree.proved().then_some((d, c))
         };
-        let c = self.center(tile);
-        let diag = linalg::inverse_diagonal(&p)?;
-        // A radius whose ellipsoid is tiny next to the centre's size.
-        let scale = (0..self.n)
-            .map(|i| (1.0 + c[i].mag()) / diag[i].max(1e-300).sqrt())
-            .fold(f64::INFINITY, f64::min);
         // Grow by GROWTH until a cover fails, then bisect geometrically: the radius found is
         // within a factor GROWTH^(1/64) (3 %) of the largest the covers prove.
         const GROWTH: f64 = 8.0;
-        let mut r = 1e-6 * scale;
+        let mut r = self.first_radius(&p, tile)?;
         if !largest {
             return attempt(r);
         }
@@ -374,6 +365,52 @@ impl Contraction {
             }
         }
         best
+    }
+
+    /// The budget of one attempted cover: failing attempts are cut short.
+    fn trial(budget: Budget) -> Budget {
+        Budget {
+            max_depth: budget.max_depth.min(24),
+            max_leaves: budget.max_leaves.min(1500),
+        }
+    }
+
+    /// The first radius tried: an ellipsoid tiny next to the centre's size.
+    fn first_radius(&self, p: &[Vec<f64>], tile: &Boxd) -> Option<f64> {
+        let c = self.center(tile);
+        let diag = linalg::inverse_diagonal(p)?;
+        let scale = (0..self.n)
+            .map(|i| (1.0 + c[i].mag()) / diag[i].max(1e-300).sqrt())
+            .fold(f64::INFINITY, f64::min);
+        Some(1e-6 * scale)
+    }
+
+    /// Why the search proved no ellipsoid: the smallest one tried (with the looser λ), and the
+    /// first box its cover left open. For reports only.
+    pub fn why_not(&self, tile: &Boxd, gain: Option<&[Vec<f64>]>, budget: Budget) -> String {
+        let Some((p, lam0)) = self.shape(tile, gain) else {
+            return "no shape P in which the Jacobian at the centre contracts (floating point)"
+                .into();
+        };
+        let lambda = lam0 + 0.75 * (1.0 - lam0);
+        let Some(radius) = self.first_radius(&p, tile) else {
+            return "the shape P is singular".into();
+        };
+        let d = Data { p, radius, lambda };
+        let what = format!("the smallest ellipsoid tried (radius {radius:.3e}, λ = {lambda:.4})");
+        match self.cover(&d, tile, gain, Self::trial(budget)) {
+            None => format!("{what} has no root box"),
+            Some(c) => match c.tree.open.first() {
+                // The attempt's budget is the search's own, not --max-boxes or --max-depth.
+                Some(o) => {
+                    let why = ["max-boxes: ", "max-depth: "]
+                        .iter()
+                        .fold(o.reason.as_str(), |r, p| r.strip_prefix(p).unwrap_or(r));
+                    format!("{what} is not proved within an attempt's 1500 boxes: {why}")
+                }
+                None => format!("{what} is proved, but not the tile's conditions (λ < 1, P ≻ 0, the centre in the domain)"),
+            },
+        }
     }
 
     /// The tile conditions: 0 ≤ λ < 1, r > 0, P ≻ 0, and the centre in the domain.
@@ -428,7 +465,13 @@ impl TileProver for Prover {
                 "no proof rule applies: the Jacobian at the centre has spectral radius ≥ 1 at the tile's middle and corners (floating point), so no contracting ellipsoid is sought",
                 false,
             ),
-            _ => TileOutcome::undecided("no contracting ellipsoid found: no radius was proved", true),
+            _ => TileOutcome::undecided(
+                format!(
+                    "no contracting ellipsoid found: {}",
+                    self.c.why_not(tile, gain, budget)
+                ),
+                true,
+            ),
         }
     }
 }
