@@ -1211,6 +1211,36 @@ fn completions_and_man_pages() {
     }
 }
 
+/// Two varying parameters and all three outcomes interleaved in tree order (the mirror law's
+/// stability boundary is a curve in (α, κ1)): the outcome lists the prover writes are the ones
+/// the checker re-derives (the prover merged only consecutive tiles, the checker a tile into
+/// the last box of its status, and a genuine certificate was rejected).
+#[test]
+fn interleaved_outcomes_over_two_parameters_are_valid() {
+    let dir = tempdir();
+    impactcert(&[
+        "prove",
+        &model("mirror-1d.toml"),
+        "--param",
+        "alpha=0.3,0.7",
+        "--param",
+        "eta_d=1",
+        "--param",
+        "kappa1=0.5,2",
+        "--claims",
+        "stable",
+        "--max-tiles",
+        "512",
+        "-q",
+        "--out",
+        s(dir.path()),
+    ])
+    .expect(1);
+    let p = only_certificate(dir.path());
+    let (code, rec) = check_record(&p);
+    assert_eq!((code, rec["verdict"].as_str()), (0, Some("valid")), "{rec}");
+}
+
 /// Slow poles: the fixed point does not depend on the gain and stays certified; the
 /// containment is undecided, and its reason says what failed (the smallest ellipsoid tried, and
 /// the rule its cover could not prove), not that nothing was attempted.

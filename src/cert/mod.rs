@@ -55,27 +55,32 @@ pub fn outcomes(t: &Tiling) -> Value {
     outcomes_of(&list)
 }
 
-/// The tiles of each status, consecutive ones (in tree order) merged when they differ only in
-/// the first parameter and touch there.
+/// The tiles of each status, in tree order, each merged into the last box of its own status
+/// when the two differ only in the first parameter and touch there (the rule `impactcheck`
+/// re-derives; tiles of other statuses in between do not prevent it).
 pub fn outcomes_of(tiles: &[(Boxd, &'static str)]) -> Value {
     let mut out = json!({"certified": [], "refuted": [], "undecided": []});
-    let mut runs: Vec<(&'static str, Boxd)> = Vec::new();
+    let mut lists: [(&str, Vec<Boxd>); 3] = [
+        ("certified", Vec::new()),
+        ("refuted", Vec::new()),
+        ("undecided", Vec::new()),
+    ];
     for (bx, s) in tiles {
-        let (s, tile_bx) = (*s, bx);
-        if let Some((last_s, last)) = runs.last_mut() {
-            let same_rest = (1..last.dims())
-                .all(|d| last.lo[d] == tile_bx.lo[d] && last.hi[d] == tile_bx.hi[d]);
-            if *last_s == s && same_rest && last.hi[0] == tile_bx.lo[0] {
-                last.hi[0] = tile_bx.hi[0];
+        let Some((_, list)) = lists.iter_mut().find(|(name, _)| name == s) else {
+            continue;
+        };
+        if let Some(last) = list.last_mut() {
+            let same_rest =
+                (1..last.dims()).all(|d| last.lo[d] == bx.lo[d] && last.hi[d] == bx.hi[d]);
+            if same_rest && last.hi[0] == bx.lo[0] {
+                last.hi[0] = bx.hi[0];
                 continue;
             }
         }
-        runs.push((s, tile_bx.clone()));
+        list.push(bx.clone());
     }
-    for (s, b) in runs {
-        if let Some(a) = out[s].as_array_mut() {
-            a.push(b.to_json());
-        }
+    for (s, list) in lists {
+        out[s] = Value::Array(list.iter().map(Boxd::to_json).collect());
     }
     out
 }

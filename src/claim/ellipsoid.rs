@@ -4,8 +4,8 @@
 //! ‖f(x) − f(y)‖_P ≤ λ‖x − y‖_P on K(p) with λ < 1, so f(K(p)) ⊆ K(p) and every orbit in K(p)
 //! converges to c(p) (`proofs/contraction.md`).
 //!
-//! **Proof.** The cover's root contains E(p): c(p) lies in it and V > r² on each of its faces,
-//! and E(p) is convex. Each leaf X meeting K(p) is `c`: on its points in D, b is the only
+//! **Proof.** The cover's root contains E(p): it holds c(p) ± r√dᵢ along each axis i, where
+//! dᵢP − eᵢeᵢᵀ ≻ 0 (the `extents`), so that zᵢ² ≤ dᵢ zᵀPz ≤ dᵢr² on E(p). Each leaf X meeting K(p) is `c`: on its points in D, b is the only
 //! possible branch and is valid, the constraints of S and of b's guard hold, the image is in D,
 //! and λ²P − JᵀPJ ≻ 0 for J ⊇ Df (dual numbers), i.e. ‖J‖_P < λ for every Jacobian of f there.
 //! D's constraints are affine in the state (a claim identity), so K(p) is convex: for x, y ∈ K(p)
@@ -323,13 +323,20 @@ impl Contraction {
     ) -> Option<(Data, CoverRecord)> {
         let p = p.to_vec();
         let trial = Self::trial(budget);
-        let attempt = |r: f64| -> Option<(Data, CoverRecord)> {
+        // An attempt may use 8 times the leaves of the last proved cover (at least 256): a
+        // failing one is cut short long before the trial budget.
+        let attempt = |r: f64, last: Option<&(Data, CoverRecord)>| -> Option<(Data, CoverRecord)> {
             let d = Data {
                 p: p.clone(),
                 radius: r,
                 lambda,
             };
-            let c = self.cover(&d, tile, gain, trial)?;
+            let used = last.map_or(trial.max_leaves, |(_, c)| 8 * c.tree.leaves.len() as u64);
+            let limit = Budget {
+                max_leaves: trial.max_leaves.min(used.max(256)),
+                ..trial
+            };
+            let c = self.cover(&d, tile, gain, limit)?;
             c.tree.proved().then_some((d, c))
         };
         // Grow by GROWTH until a cover fails, then bisect geometrically: the radius found is
@@ -337,12 +344,12 @@ impl Contraction {
         const GROWTH: f64 = 8.0;
         let mut r = self.first_radius(&p, tile)?;
         if !largest {
-            return attempt(r);
+            return attempt(r, None);
         }
         let mut best = None;
         let mut fail = None;
         for _ in 0..30 {
-            match attempt(r) {
+            match attempt(r, best.as_ref()) {
                 Some(ok) => {
                     best = Some(ok);
                     r *= GROWTH;
@@ -356,7 +363,7 @@ impl Contraction {
         let (mut lo, mut hi) = (best.as_ref()?.0.radius, fail?);
         for _ in 0..6 {
             let m = (lo * hi).sqrt();
-            match attempt(m) {
+            match attempt(m, best.as_ref()) {
                 Some(ok) => {
                     lo = m;
                     best = Some(ok);
