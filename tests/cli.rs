@@ -122,6 +122,13 @@ fn impactcheck(args: &[&str]) -> (i32, String, String) {
     )
 }
 
+/// The record of `p`, which `impactcheck` must find valid (exit 0).
+fn valid_record(p: &Path) -> Value {
+    let (code, rec) = check_record(p);
+    assert_eq!((code, rec["verdict"].as_str()), (0, Some("valid")), "{rec}");
+    rec
+}
+
 /// `impactcheck --format json FILE`: the exit code and the file's record.
 fn check_record(p: &Path) -> (i32, Value) {
     let (code, out, err) = impactcheck(&["--format", "json", s(p)]);
@@ -453,8 +460,7 @@ fn attraction_alone_certificate_is_valid() {
     ])
     .expect(1);
     let p = only_certificate(dir.path());
-    let (code, rec) = check_record(&p);
-    assert_eq!((code, rec["verdict"].as_str()), (0, Some("valid")), "{rec}");
+    let rec = valid_record(&p);
     assert!(
         rec["claims"]
             .as_array()
@@ -1236,9 +1242,7 @@ fn interleaved_outcomes_over_two_parameters_are_valid() {
         s(dir.path()),
     ])
     .expect(1);
-    let p = only_certificate(dir.path());
-    let (code, rec) = check_record(&p);
-    assert_eq!((code, rec["verdict"].as_str()), (0, Some("valid")), "{rec}");
+    valid_record(&only_certificate(dir.path()));
 }
 
 /// Slow poles: the fixed point does not depend on the gain and stays certified; the
@@ -1303,8 +1307,7 @@ fn puck_at_the_seed_experiment() {
         "{j}"
     );
     let p = only_certificate(dir.path());
-    let (code, rec) = check_record(&p);
-    assert_eq!((code, rec["verdict"].as_str()), (0, Some("valid")), "{rec}");
+    let rec = valid_record(&p);
     let checked: Vec<(String, String)> = statuses(&rec);
     assert_eq!(checked, statuses(&j));
 }

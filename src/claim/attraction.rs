@@ -19,7 +19,7 @@
 //! ranking leaves them unranked) until every leaf is ranked or a budget is spent; these are
 //! heuristics that decide only when to give up, never what is proved.
 
-use super::ellipsoid::{Contraction, Data};
+use super::ellipsoid::{Contraction, Data, Radius};
 use super::invariance::{maps_into, place_for};
 use super::orbit::{seed_at, Composite};
 use super::place::PlaceEval;
@@ -425,9 +425,10 @@ impl TileProver for Prover {
             max_depth: run.limits.max_depth,
             max_leaves: run.limits.max_boxes,
         };
-        // A refutation needs only some certified ellipsoid that its orbit stays outside.
+        // A refutation needs only some certified ellipsoid that its orbit stays outside, and the
+        // smallest is the easiest to stay outside: the largest (same P, larger r) is not tried.
         if self.refute.is_some() {
-            if let Some((d, ccover)) = self.contraction.search_small(tile, None, budget) {
+            if let Some((d, ccover)) = self.contraction.search(tile, None, budget, Radius::First) {
                 if let Some(r) = self.refutation(&d, tile, run.model) {
                     let mut o = TileOutcome::from_covers(vec![ccover], Some(d.to_json()));
                     o.status = Status::Refuted;
@@ -437,7 +438,7 @@ impl TileProver for Prover {
                 }
             }
         }
-        let Some((d, ccover)) = self.contraction.search(tile, None, budget) else {
+        let Some((d, ccover)) = self.contraction.search(tile, None, budget, Radius::Largest) else {
             let may_help = self.contraction.contracting_somewhere(tile, None);
             return TileOutcome::undecided(
                 if may_help {
@@ -449,13 +450,6 @@ impl TileProver for Prover {
             );
         };
         let mut data = d.to_json();
-        if let Some(r) = self.refutation(&d, tile, run.model) {
-            let mut o = TileOutcome::from_covers(vec![ccover], Some(data));
-            o.status = Status::Refuted;
-            o.refutation = Some(r);
-            o.split_may_help = false;
-            return o;
-        }
         // An orbit that refutes the claim at the tile's centre: a narrower tile will refute it,
         // and trying to prove attraction here is futile.
         let centre = Boxd::new(

@@ -30,6 +30,17 @@ fn pt(x: f64) -> I {
     I::try_from((x, x)).unwrap_or(I::EMPTY)
 }
 
+/// Which radius a search for a contracting ellipsoid proves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Radius {
+    /// The largest its covers prove, within 3 %: grown by 8 from the first radius until a cover
+    /// fails, then bisected geometrically.
+    Largest,
+    /// The first radius tried only, tiny next to the centre's size (for a claim that needs
+    /// only some certified ellipsoid).
+    First,
+}
+
 /// An ellipsoid's data.
 #[derive(Clone, Debug)]
 pub struct Data {
@@ -276,40 +287,19 @@ impl Contraction {
         linalg::contracting_shape(&j)
     }
 
-    /// The largest radius whose cover proves the claim: doubling from a small radius until a
-    /// cover fails, then bisection. Failing covers are cut short by a small budget.
+    /// A proved ellipsoid of the radius asked for (the shape P and λ from the Jacobian at the
+    /// centre, a tight λ first and a looser one when the Jacobian varies over the tile).
     pub fn search(
         &self,
         tile: &Boxd,
         gain: Option<&[Vec<f64>]>,
         budget: Budget,
-    ) -> Option<(Data, CoverRecord)> {
-        self.search_sized(tile, gain, budget, true)
-    }
-
-    /// A small ellipsoid, the first radius tried (a claim that only needs some certified
-    /// ellipsoid, such as a refutation that stays outside it, saves the search for the largest).
-    pub fn search_small(
-        &self,
-        tile: &Boxd,
-        gain: Option<&[Vec<f64>]>,
-        budget: Budget,
-    ) -> Option<(Data, CoverRecord)> {
-        self.search_sized(tile, gain, budget, false)
-    }
-
-    fn search_sized(
-        &self,
-        tile: &Boxd,
-        gain: Option<&[Vec<f64>]>,
-        budget: Budget,
-        largest: bool,
+        radius: Radius,
     ) -> Option<(Data, CoverRecord)> {
         let (p, lam0) = self.shape(tile, gain)?;
-        // A tight λ first; a looser one when the Jacobian varies over the tile.
-        [0.25, 0.75].into_iter().find_map(|t| {
-            self.search_with(&p, lam0 + t * (1.0 - lam0), tile, gain, budget, largest)
-        })
+        [0.25, 0.75]
+            .into_iter()
+            .find_map(|t| self.search_with(&p, lam0 + t * (1.0 - lam0), tile, gain, budget, radius))
     }
 
     fn search_with(
@@ -319,7 +309,7 @@ impl Contraction {
         tile: &Boxd,
         gain: Option<&[Vec<f64>]>,
         budget: Budget,
-        largest: bool,
+        radius: Radius,
     ) -> Option<(Data, CoverRecord)> {
         let p = p.to_vec();
         let trial = Self::trial(budget);
@@ -343,7 +333,7 @@ impl Contraction {
         // within a factor GROWTH^(1/64) (3 %) of the largest the covers prove.
         const GROWTH: f64 = 8.0;
         let mut r = self.first_radius(&p, tile)?;
-        if !largest {
+        if radius == Radius::First {
             return attempt(r, None);
         }
         let mut best = None;
@@ -462,7 +452,7 @@ impl TileProver for Prover {
             max_depth: run.limits.max_depth,
             max_leaves: run.limits.max_boxes,
         };
-        match self.c.search(tile, gain, budget) {
+        match self.c.search(tile, gain, budget, Radius::Largest) {
             Some((d, cover)) if self.c.tile_ok(&d, tile, gain) => {
                 let mut data = d.to_json();
                 data["gain"] = json!(gain);
