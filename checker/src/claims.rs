@@ -522,7 +522,7 @@ impl<'m> Claim<'m> {
         }
         let (sup, radius, lambda, returns, mut figures) = std::mem::take(&mut self.fig);
         figures.extend(sup.iter().map(|s| format!("bound <= {} on every certified tile", bound(s, true))));
-        let dec = |x: f64, up: bool| crate::num::decimal(&rug::Float::with_val(53, x), up, 10);
+        let dec = |x: f64, up: bool| crate::num::decimal64(x, up, 10);
         figures.extend(match (radius, lambda) {
             (Some(r), Some(l)) => Some(format!("radius >= {}, λ <= {}", dec(r, false), dec(l, true))),
             (None, Some(l)) => Some(format!("spectral radius < {} on every certified tile", dec(l, true))),

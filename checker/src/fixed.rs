@@ -272,7 +272,7 @@ impl<'m> Fixed<'m> {
                     d.gain.is_none() && (both.pos(true) || both.neg(true)),
                     "the minor [{a:e}, {b:e}] is not certainly nonzero"
                 );
-                let dec = |x: f64, up: bool| crate::num::decimal(&rug::Float::with_val(53, x), up, 10);
+                let dec = |x: f64, up: bool| crate::num::decimal64(x, up, 10);
                 fig.1.push(format!("minor in [{}, {}]", dec(a, false), dec(b, true)));
                 Ok(())
             }

@@ -508,6 +508,11 @@ pub fn bound(x: &Float, up: bool) -> String {
     decimal(x, up, 10)
 }
 
+/// A binary64 `x` as a decimal of `digits` significant digits rounded up or down.
+pub fn decimal64(x: f64, up: bool, digits: usize) -> String {
+    decimal(&Float::with_val(53, x), up, digits)
+}
+
 /// `x` as a decimal of `digits` significant digits rounded up or down (MPFR's exact output).
 pub fn decimal(x: &Float, up: bool, digits: usize) -> String {
     if !x.is_normal() {

@@ -31,7 +31,7 @@ pub fn split(bx: &Bx, d: usize) -> Option<(Bx, Bx)> {
 
 /// A box as text, its ends rounded inward to 17 digits (what is shown lies in the box).
 pub fn show(bx: &[[f64; 2]]) -> String {
-    let end = |x: f64, up: bool| crate::num::decimal(&rug::Float::with_val(53, x), up, 17);
+    let end = |x: f64, up: bool| crate::num::decimal64(x, up, 17);
     let s: Vec<String> = bx.iter().map(|[a, b]| format!("[{}, {}]", end(*a, true), end(*b, false))).collect();
     s.join(" × ")
 }
