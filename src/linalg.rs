@@ -58,6 +58,55 @@ pub fn stein(p: &IMat, j: &IMat, lambda: f64) -> IMat {
     scaled_minus(pt(lambda) * pt(lambda), p, &jtpj)
 }
 
+/// ‖M‖₂ < λ for every matrix in the enclosure M: λ²I − MᵀM is proved positive definite.
+pub fn norm_below(m: &IMat, lambda: f64) -> bool {
+    let id: IMat = (0..m.len())
+        .map(|i| {
+            (0..m.len())
+                .map(|j| pt(f64::from(u8::from(i == j))))
+                .collect()
+        })
+        .collect();
+    positive_definite(&scaled_minus(
+        pt(lambda) * pt(lambda),
+        &id,
+        &mul(&transpose(m), m),
+    ))
+}
+
+/// An enclosure of L⁻ᵀ for a lower-triangular L with a nonzero diagonal: back substitution in
+/// Lᵀ T = I, in intervals (upper triangular). Empty entries if a pivot is zero.
+pub fn inverse_transpose_lower(l: &[Vec<f64>]) -> IMat {
+    let n = l.len();
+    // Column j of T solves Lᵀ t = e_j, upward from row j ((Lᵀ)ᵢₖ = Lₖᵢ).
+    let column = |j: usize| {
+        let mut t = vec![pt(0.0); n];
+        for i in (0..=j).rev() {
+            let s = (i + 1..=j).fold(pt(f64::from(u8::from(i == j))), |s, k| {
+                s - pt(l[k][i]) * t[k]
+            });
+            t[i] = if l[i][i] == 0.0 {
+                I::EMPTY
+            } else {
+                s / pt(l[i][i])
+            };
+        }
+        t
+    };
+    let cols: Vec<Vec<I>> = (0..n).map(column).collect();
+    (0..n)
+        .map(|i| cols.iter().map(|c| c[i]).collect())
+        .collect()
+}
+
+/// The lower Cholesky factor L of a symmetric positive definite float matrix (P = LLᵀ), its
+/// entries above the diagonal exactly 0 (a choice: what it factors is not trusted).
+pub fn cholesky_factor(p: &[Vec<f64>]) -> Option<Vec<Vec<f64>>> {
+    let c = to_na(p).cholesky()?;
+    let l = from_na(&c.l());
+    l.iter().flatten().all(|x| x.is_finite()).then_some(l)
+}
+
 /// The Cholesky test (module doc).
 pub fn positive_definite(m: &IMat) -> bool {
     let n = m.len();
@@ -171,23 +220,23 @@ pub fn contracting_shape(j: &[Vec<f64>]) -> Option<(Vec<Vec<f64>>, f64)> {
                 .iter()
                 .map(|r| r.iter().map(|x| x / mu).collect())
                 .collect();
-            let p = lyapunov(&scaled)?;
+            let p = lyapunov(&scaled, &vec![1.0; j.len()])?;
             let lam0 = p_norm(&p, j);
             (lam0 < 1.0).then_some((p, lam0))
         })
         .min_by(|a, b| a.1.total_cmp(&b.1))
 }
 
-/// The solution P of the discrete Lyapunov equation JᵀPJ − P = −I (J with spectral radius < 1),
-/// symmetrized, or `None`.
-pub fn lyapunov(j: &[Vec<f64>]) -> Option<Vec<Vec<f64>>> {
+/// The solution P of the discrete Lyapunov equation JᵀPJ − P = −diag(q) (J with spectral radius
+/// < 1), symmetrized, or `None`.
+pub fn lyapunov(j: &[Vec<f64>], q: &[f64]) -> Option<Vec<Vec<f64>>> {
     let n = j.len();
     let jm = to_na(j);
     let jt = jm.transpose();
     // vec(JᵀPJ) = (Jᵀ ⊗ Jᵀ) vec(P).
     let k = jt.kronecker(&jt);
     let a = DMatrix::<f64>::identity(n * n, n * n) - k;
-    let b = DMatrix::<f64>::identity(n, n);
+    let b = DMatrix::<f64>::from_diagonal(&nalgebra::DVector::from_column_slice(q));
     let b = nalgebra::DVector::from_iterator(n * n, b.iter().copied());
     let x = a.lu().solve(&b)?;
     let p = DMatrix::from_iterator(n, n, x.iter().copied());
@@ -218,12 +267,6 @@ pub fn p_norm(p: &[Vec<f64>], j: &[Vec<f64>]) -> f64 {
         .sqrt()
 }
 
-/// The diagonal of P⁻¹ (for the half-widths of the ellipsoid {zᵀPz ≤ r²}: r√(P⁻¹)ᵢᵢ).
-pub fn inverse_diagonal(p: &[Vec<f64>]) -> Option<Vec<f64>> {
-    let inv = inverse(p)?;
-    Some((0..p.len()).map(|i| inv[i][i]).collect())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -244,11 +287,29 @@ mod tests {
         assert!(d.contains(1.0), "{d:?}");
     }
 
+    /// T ⊇ L⁻ᵀ: LᵀT contains the identity, and the P-norm bound agrees with the spectral norm.
+    #[test]
+    fn triangular_inverse_and_norm() {
+        let l = cholesky_factor(&[vec![4.0, 2.0], vec![2.0, 3.0]]).unwrap();
+        assert_eq!(l[0][1], 0.0);
+        let t = inverse_transpose_lower(&l);
+        let lt = transpose(&point(&l));
+        let id = mul(&lt, &t);
+        for (i, row) in id.iter().enumerate() {
+            for (j, x) in row.iter().enumerate() {
+                assert!(x.contains(f64::from(u8::from(i == j))), "{x:?}");
+            }
+        }
+        // diag(0.5, 0.3) has spectral norm 0.5.
+        let m = point(&[vec![0.5, 0.0], vec![0.0, 0.3]]);
+        assert!(norm_below(&m, 0.5000001) && !norm_below(&m, 0.4999999));
+    }
+
     #[test]
     fn lyapunov_of_a_jordan_block() {
         let a = 0.3;
         let j = vec![vec![-a, -2.0 * a], vec![0.0, -a]];
-        let p = lyapunov(&j).unwrap();
+        let p = lyapunov(&j, &[1.0, 1.0]).unwrap();
         // JᵀPJ − P = −I.
         let (pi, ji) = (point(&p), point(&j));
         let r = mul(&transpose(&ji), &mul(&pi, &ji));

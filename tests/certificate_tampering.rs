@@ -372,7 +372,8 @@ fn a_widened_parameter_box_is_rejected() {
     }
 }
 
-/// Better figures than were proved: a larger radius, a smaller λ, fewer returns.
+/// Better figures than were proved: a larger radius or half-width, a smaller λ, a larger shape,
+/// fewer returns.
 #[test]
 fn better_figures_are_rejected() {
     let c = certs();
@@ -385,24 +386,38 @@ fn better_figures_are_rejected() {
         rejected(&format!("claim {k}: radius × 1.5"), &v);
         let mut v = c.full.clone();
         let mut d = data(&mut v, k);
-        d["lambda"] = json!(d["lambda"].as_f64().unwrap() * 0.5);
+        // Below ‖Df‖_P on the first tile (α up to 0.02): the prover's λ has a wide margin there.
+        d["lambda"] = json!(1e-3);
         v["claims"][k]["tiles"]["records"][0]["data"] = d;
-        rejected(&format!("claim {k}: λ × 0.5"), &v);
+        rejected(&format!("claim {k}: λ = 0.001"), &v);
         let mut v = c.full.clone();
         let mut d = data(&mut v, k);
-        d["P"][0][0] = json!(-d["P"][0][0].as_f64().unwrap());
+        d["L"][0][0] = json!(-d["L"][0][0].as_f64().unwrap());
         v["claims"][k]["tiles"]["records"][0]["data"] = d;
-        rejected(&format!("claim {k}: P not positive definite"), &v);
-        // P scaled down: the same shape, ten times larger.
+        rejected(&format!("claim {k}: L with a negative diagonal"), &v);
         let mut v = c.full.clone();
         let mut d = data(&mut v, k);
-        for row in d["P"].as_array_mut().unwrap() {
+        d["L"][0][1] = json!(1e-3);
+        v["claims"][k]["tiles"]["records"][0]["data"] = d;
+        rejected(&format!("claim {k}: L not lower triangular"), &v);
+        // L scaled down: the same shape, ten times larger (P / 100).
+        let mut v = c.full.clone();
+        let mut d = data(&mut v, k);
+        for row in d["L"].as_array_mut().unwrap() {
             for x in row.as_array_mut().unwrap() {
-                *x = json!(x.as_f64().unwrap() / 100.0);
+                *x = json!(x.as_f64().unwrap() / 10.0);
             }
         }
         v["claims"][k]["tiles"]["records"][0]["data"] = d;
-        rejected(&format!("claim {k}: P / 100"), &v);
+        rejected(&format!("claim {k}: L / 10"), &v);
+        if k == 2 {
+            // A half-width larger than proved.
+            let mut v = c.full.clone();
+            let mut d = data(&mut v, k);
+            d["half_widths"][1] = json!(d["half_widths"][1].as_f64().unwrap() * 1.01);
+            v["claims"][k]["tiles"]["records"][0]["data"] = d;
+            rejected("contraction: half-width × 1.01", &v);
+        }
     }
     let mut v = c.full.clone();
     let n = v["claims"][3]["tiles"]["records"][0]["data"]["returns"]

@@ -1269,7 +1269,7 @@ fn puck_with_slow_poles_says_why_containment_is_undecided() {
         .unwrap()
         .to_string();
     assert!(
-        reason.contains("the smallest ellipsoid tried") && reason.contains("‖Df‖_P ≤ λ"),
+        reason.contains("the smallest ellipsoid tried") && reason.contains("‖Df‖_P < λ"),
         "{reason}"
     );
 }
@@ -1295,21 +1295,39 @@ fn puck_at_the_seed_experiment() {
         s(dir.path()),
     ]);
     assert!(!r.stderr.contains("panicked"), "{}", r.stderr);
-    assert!([0, 1, 3].contains(&r.code), "{r:?}");
+    assert_eq!(r.code, 0, "{r:?}");
     let j = r.json();
     let names: Vec<String> = statuses(&j).into_iter().map(|(n, _)| n).collect();
     assert_eq!(
         names,
         ["fixed-point", "controllability", "spectrum", "containment"]
     );
-    assert!(
-        statuses(&j).iter().take(3).all(|(_, st)| st == "certified"),
-        "{j}"
-    );
+    assert!(statuses(&j).iter().all(|(_, st)| st == "certified"), "{j}");
+    // The containment ellipsoid reaches at least 1 % of |ż*| along ż (the seed reports 2 %).
+    let pct: f64 = j["claims"][3]["proved"]["half_widths_percent_at_least"]["zd"]
+        .as_str()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(pct >= 1.0, "{pct}");
     let p = only_certificate(dir.path());
     let rec = valid_record(&p);
     let checked: Vec<(String, String)> = statuses(&rec);
     assert_eq!(checked, statuses(&j));
+    // The stored ż half-width h lies in the ellipsoid, independently of T: w* + h e_ż has
+    // ‖Lᵀ h e₄‖ = h ‖row 4 of L‖ ≤ r. And the report's percentage is h / |ż*| = h / √62.
+    let cert: serde_json::Value = serde_json::from_slice(&std::fs::read(&p).unwrap()).unwrap();
+    let d = &cert["claims"][3]["tiles"]["records"][0]["data"];
+    let h = d["half_widths"][3].as_f64().unwrap();
+    let row: f64 = (0..4)
+        .map(|k| d["L"][3][k].as_f64().unwrap().powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!(h * row <= d["radius"].as_f64().unwrap() * (1.0 + 1e-12));
+    assert!(
+        (100.0 * h / 62f64.sqrt() - pct).abs() < 1e-6 * pct,
+        "{h} {pct}"
+    );
 }
 
 /// The puck's controllability (Proposition 3.2) over a box of task points, via `prove`.

@@ -9,7 +9,7 @@
 use crate::eval::{compile, derivative, inputs, prove, show_iv, Bld, Cs, Place, Prog, S};
 use crate::fixed::{fixed_identity, periodic, Fixed};
 use crate::json::{self, Refutation};
-use crate::linalg::{cholesky, quad, stein};
+use crate::linalg::{inverse_transpose_lower, mat_mul, norm_below};
 use crate::model::{BOp, Con, Ex, Fn1, Model};
 use crate::num::{bound, fun, op, Dual, Iv, Num};
 use crate::tree::{decode, meets, pathname, show, split, Bx, Tree};
@@ -86,14 +86,15 @@ fn site<'m>(m: &'m Model, chart: Option<usize>, closed: bool, set: &[Con], img: 
     Ok(Site { x: vec![Vec::new(); pl.br.len()], pl, img, px: Vec::new() })
 }
 
-/// A tile's ellipsoid {V ≤ r²}, V(x) = (x − c)ᵀP(x − c), with λ, the extents, the gain and the
-/// returns of an attraction tile.
+/// A tile's ellipsoid E = {x : ‖Lᵀ(x − c)‖ ≤ r} (P = LLᵀ), with λ, T ⊇ L⁻ᵀ, the half-widths, the
+/// gain and the returns of an attraction tile.
 struct Ell {
-    p: Vec<Vec<Iv>>,
+    lt: Vec<Vec<Iv>>,
+    t: Vec<Vec<Iv>>,
     r2: Iv,
     radius: f64,
     lambda: f64,
-    ext: Vec<f64>,
+    half: Option<Vec<f64>>,
     gain: Vec<Iv>,
     returns: Option<i64>,
 }
@@ -101,45 +102,53 @@ struct Ell {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct EllData {
-    #[serde(rename = "P")]
-    p: Vec<Vec<f64>>,
+    #[serde(rename = "L")]
+    l: Vec<Vec<f64>>,
     radius: f64,
     lambda: f64,
-    extents: Vec<f64>,
+    half_widths: Option<Vec<f64>>,
     gain: Option<Vec<Vec<f64>>>,
     returns: Option<i64>,
 }
 
 impl Ell {
-    /// Reads the data and checks the tile conditions: 0 ≤ λ < 1, r > 0, P = Pᵀ ≻ 0 and
-    /// dᵢP − eᵢeᵢᵀ ≻ 0 for every extent dᵢ (interval Cholesky).
+    /// Reads the data and checks the tile conditions: 0 ≤ λ < 1, r > 0, L lower triangular
+    /// with a positive diagonal (so P = LLᵀ ≻ 0, with no proof needed).
     fn read(d: Option<&RawValue>, m: &Model, closed: bool, attraction: bool) -> R<Ell> {
         let d: EllData = json::read(d.ok_or("tile condition: no tile data")?, "tile data")?;
         let (n, gain) = (m.state.len(), d.gain.unwrap_or_default());
         let ok = gain.len() == if closed { m.inputs.len() } else { 0 } && gain.iter().all(|r| r.len() == n);
         ensure!(ok && (attraction || d.returns.is_none()), "schema: gain, returns");
-        ensure!(d.p.len() == n && d.p.iter().all(|r| r.len() == n) && d.extents.len() == n, "schema: P, extents");
+        let hw = d.half_widths.as_ref().is_none_or(|h| h.len() == n && h.iter().all(|x| x.is_finite()));
+        ensure!(d.l.len() == n && d.l.iter().all(|r| r.len() == n) && hw, "schema: L, half_widths");
         let ok = (0.0..1.0).contains(&d.lambda) && d.radius > 0.0 && d.radius.is_finite();
         ensure!(ok, "tile condition 0 <= λ < 1, r > 0 fails");
-        let p: Vec<Vec<Iv>> = d.p.iter().map(|r| r.iter().map(|x| Iv::point(*x)).collect()).collect();
-        let sym = (0..n).all(|i| (0..n).all(|j| d.p[i][j] == d.p[j][i]));
-        ensure!(sym && cholesky(&p), "tile condition: P is not symmetric positive definite (interval Cholesky)");
-        for (i, di) in d.extents.iter().enumerate() {
-            let e = |r: usize, c: usize| {
-                op(BOp::Sub, &op(BOp::Mul, &Iv::point(*di), &p[r][c]), &Iv::int((r == i && c == i) as i64))
-            };
-            let ok = di.is_finite() && cholesky(&(0..n).map(|r| (0..n).map(|c| e(r, c)).collect()).collect::<Vec<_>>());
-            ensure!(ok, "tile condition: extent {i} times P - e{i}e{i}ᵀ is not positive definite");
-        }
+        let tri = (0..n).all(|i| {
+            d.l[i][i] > 0.0 && d.l[i].iter().all(|x| x.is_finite()) && d.l[i][i + 1..].iter().all(|x| *x == 0.0)
+        });
+        ensure!(tri, "tile condition: L is not lower triangular with a positive diagonal");
+        let l: Vec<Vec<Iv>> = d.l.iter().map(|r| r.iter().map(|x| Iv::point(*x)).collect()).collect();
+        let lt = (0..n).map(|a| l.iter().map(|r| r[a].clone()).collect()).collect();
         let (r2, gain) = (
             op(BOp::Mul, &Iv::point(d.radius), &Iv::point(d.radius)),
             gain.concat().iter().map(|x| Iv::point(*x)).collect(),
         );
-        Ok(Ell { p, r2, radius: d.radius, lambda: d.lambda, ext: d.extents, gain, returns: d.returns })
+        let t = inverse_transpose_lower(&l);
+        Ok(Ell { lt, t, r2, radius: d.radius, lambda: d.lambda, half: d.half_widths, gain, returns: d.returns })
     }
-    /// V(x) − r².
+    /// ‖y‖² − r² for ellipsoid coordinates y.
+    fn ball(&self, y: &[Iv]) -> Iv {
+        let sq = y.iter().fold(Iv::int(0), |s, v| {
+            let mut q = Iv::int(0);
+            q.powi(v, 2);
+            op(BOp::Add, &s, &q)
+        });
+        op(BOp::Sub, &sq, &self.r2)
+    }
+    /// V(x) − r² = ‖Lᵀ(x − c)‖² − r².
     fn v(&self, x: &[Iv], c: &[Iv]) -> Iv {
-        op(BOp::Sub, &quad(&self.p, &x.iter().zip(c).map(|(a, b)| op(BOp::Sub, a, b)).collect::<Vec<_>>()), &self.r2)
+        let z: Vec<Vec<Iv>> = x.iter().zip(c).map(|(a, b)| vec![op(BOp::Sub, a, b)]).collect();
+        self.ball(&mat_mul(&self.lt, &z).concat())
     }
 }
 
@@ -186,7 +195,7 @@ impl<'m> Contr<'m> {
         let c: Vec<String> = self.center.iter().map(|e| e.to_string()).collect();
         let set = self.inside.map_or("the domain".into(), |k| format!("the set {}", m.sets[k].name));
         let (c, b) = (c.join(", "), &m.branches[self.branch].name);
-        format!("{ANY}: the ellipsoid {{x : (x - c)ᵀP(x - c) <= r^2}} around the fixed point c = ({c}) lies in {set} and in branch {b}, f maps it into itself, and |f(x) - f(y)|_P <= λ |x - y|_P on it, with λ < 1")
+        format!("{ANY}: the ellipsoid {{x : |Lᵀ(x - c)|_2 <= r}} around the fixed point c = ({c}) lies in {set} and in branch {b}, f maps it into itself, and |f(x) - f(y)|_P <= λ |x - y|_P on it, with P = LLᵀ and λ < 1")
     }
     /// The center is a fixed point of the branch; every domain constraint is affine in the state.
     fn identities(&self, m: &Model) -> R<Vec<String>> {
@@ -207,30 +216,43 @@ impl<'m> Contr<'m> {
         }
         Ok(out)
     }
-    /// The contraction cover of one tile: its root holds every ellipsoid of the tile, the center
-    /// is in the domain, and every leaf is `o` (no point of the ellipsoid or of the domain) or
-    /// `c` (the branch certainly applies, the set and the domain at the image hold, Stein).
+    /// The contraction cover of one tile, in the ellipsoid's coordinates y = Lᵀ(x − c): its root
+    /// is [−r, r]ⁿ, which holds the ball ‖y‖ ≤ r; the center is in the domain; every leaf Y is
+    /// `o` (‖Y‖ > r, or no point of c + T·Y in the domain) or `c` (on the states c + T·Y the
+    /// branch certainly applies, the set and the domain at the image hold, and ‖Lᵀ J T‖₂ < λ).
+    /// Each half-width hᵢ given has hᵢ‖Lᵢ‖ ≤ r (row i of L: the segment c + [−hᵢ, hᵢ]eᵢ lies in
+    /// the ellipsoid) with the segment in the domain.
     fn cover(&mut self, cov: &Cover, p: &Bx, e: &Ell, ext: &[Iv]) -> R<()> {
-        let (c, root, nd, s) = (self.cpf.eval(&ivs(p)), ivs(&cov.root), self.site.pl.b.m.domain.len(), &mut self.site);
-        ensure!(cov.place.is_none(), "the contraction cover is not at the state space");
-        for (i, (ci, ri)) in c.iter().zip(&root).enumerate() {
-            let h = op(BOp::Mul, &Iv::point(e.radius), &fun(Fn1::Sqrt, &Iv::point(e.ext[i])));
-            let side = op(BOp::Sub, ci, &h).hull(&op(BOp::Add, ci, &h));
-            ensure!(
-                side.within(ri, false),
-                "the cover's root side {i} does not hold c ± r·√extent = {}",
-                show_iv(&side)
-            );
-        }
+        let (c, nd, s) = (self.cpf.eval(&ivs(p)), self.site.pl.b.m.domain.len(), &mut self.site);
+        ensure!(cov.root == vec![[-e.radius, e.radius]; c.len()], "the cover's root is not [-r, r]^n");
         s.pl.run(&c.iter().map(Iv::outer).collect::<Bx>(), p, ext);
         s.pl.holds(&s.pl.assumed[..nd], "the center in the domain")?;
+        let states = |y: &[Iv]| -> Vec<Iv> {
+            let ty = mat_mul(&e.t, &y.iter().map(|v| vec![v.clone()]).collect::<Vec<_>>()).concat();
+            c.iter().zip(&ty).map(|(a, b)| op(BOp::Add, a, b)).collect()
+        };
+        for (i, h) in e.half.iter().flatten().enumerate() {
+            // |Lᵀ t eᵢ| = |t| |row i of L| ≤ r for |t| ≤ h.
+            let norm = e.lt.iter().fold(Iv::int(0), |acc, col| op(BOp::Add, &acc, &op(BOp::Mul, &col[i], &col[i])));
+            let reach = op(BOp::Mul, &Iv::point(*h), &fun(Fn1::Sqrt, &norm));
+            ensure!(
+                reach.lt(&Iv::point(e.radius), false),
+                "half-width {i}: {h:e} |L_{i}| = {} exceeds r",
+                show_iv(&reach)
+            );
+            let mut seg: Vec<Iv> = c.clone();
+            seg[i] = op(BOp::Add, &c[i], &Iv::new(-h.abs(), h.abs()));
+            s.pl.run(&seg.iter().map(Iv::outer).collect::<Bx>(), p, ext);
+            s.pl.holds(&s.pl.assumed[..nd], &format!("half-width {i}: the segment in the domain"))?;
+        }
         for leaf in cov.tree.leaves() {
             let mut rule = |bx: &Bx| -> R<()> {
-                let x = ivs(bx);
-                if e.v(&x, &c).pos(true) {
+                let y = ivs(bx);
+                if e.ball(&y).pos(true) {
                     return Ok(());
                 }
-                s.pl.run(bx, p, ext);
+                let x = states(&y);
+                s.pl.run(&x.iter().map(Iv::outer).collect::<Bx>(), p, ext);
                 if s.pl.outside(nd) {
                     return Ok(());
                 }
@@ -238,9 +260,17 @@ impl<'m> Contr<'m> {
                 let k = s.pl.only(self.branch)?;
                 s.pl.holds(&s.pl.assumed[nd..], "c: the set")?;
                 s.pl.holds(&s.img[k], "c: the domain at the image")?;
-                let j = s.pl.image(k, &inputs(seed(&x, []), p, ext));
+                let xb: Vec<Iv> = x
+                    .iter()
+                    .map(|v| {
+                        let [a, b] = v.outer();
+                        Iv::new(a, b)
+                    })
+                    .collect();
+                let j = s.pl.image(k, &inputs(seed(&xb, []), p, ext));
                 let j: Vec<Vec<Iv>> = j.iter().map(|d| (0..x.len()).map(|i| d.di(i)).collect()).collect();
-                ensure!(stein(&e.p, &j, e.lambda), "c: λ²P - JᵀPJ is not certainly positive definite");
+                let g = mat_mul(&e.lt, &mat_mul(&j, &e.t));
+                ensure!(norm_below(&g, e.lambda), "c: |Lᵀ J T|_2 < λ is not certain");
                 Ok(())
             };
             let at =
@@ -301,8 +331,9 @@ pub struct Claim<'m> {
     fig: Figures,
 }
 
-/// The figures re-proved for a claim: sup bound, min radius, max λ, max returns, notes.
-type Figures = (Option<rug::Float>, Option<f64>, Option<f64>, Option<u32>, Vec<String>);
+/// The figures re-proved for a claim: sup bound, min radius, max λ, max returns, notes, and the
+/// least half-widths of the ellipsoids along each state axis.
+type Figures = (Option<rug::Float>, Option<f64>, Option<f64>, Option<u32>, Vec<String>, Option<Vec<f64>>);
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -520,7 +551,7 @@ impl<'m> Claim<'m> {
             let boxes = out[k].iter().map(|b| show(b)).collect::<Vec<_>>().join(", ");
             ensure!(o.iter().map(|b| &b.0).eq(out[k].iter()), "outcomes.{} are not the tiles' ({boxes})", STATUS[k]);
         }
-        let (sup, radius, lambda, returns, mut figures) = std::mem::take(&mut self.fig);
+        let (sup, radius, lambda, returns, mut figures, half) = std::mem::take(&mut self.fig);
         figures.extend(sup.iter().map(|s| format!("bound <= {} on every certified tile", bound(s, true))));
         let dec = |x: f64, up: bool| crate::num::decimal64(x, up, 10);
         figures.extend(match (radius, lambda) {
@@ -529,6 +560,10 @@ impl<'m> Claim<'m> {
             _ => None,
         });
         figures.extend(returns.map(|n| format!("N = {n} returns")));
+        let names = self.m.state.iter().map(|v| v.name.as_str());
+        let hw: Vec<String> =
+            half.iter().flatten().zip(names).map(|(h, v)| format!("{v} {}", dec(*h, false))).collect();
+        figures.extend((!hw.is_empty()).then(|| format!("half-widths >= ({})", hw.join(", "))));
         Ok(Report { name: self.name.clone(), kind: j.kind.clone(), status: STATUS[st], outcomes: out, figures })
     }
 
@@ -558,14 +593,9 @@ impl<'m> Claim<'m> {
             let root = m.coords(place).iter().map(|_| [f64::NEG_INFINITY, f64::INFINITY]).collect::<Bx>();
             let root = place
                 .map_or(Some(root), |c| m.charts[c].bx.iter().map(|s| Some([s[0].exact()?, s[1].exact()?])).collect());
-            let ok = j.place == m.place_name(place) && (k < first || Some(&j.root.0) == root.as_ref());
-            ensure!(
-                ok,
-                "cover {k}: place {} and root {} are not {} and its box",
-                j.place,
-                show(&j.root.0),
-                m.place_name(place)
-            );
+            let name = if k < first { "ellipsoid" } else { m.place_name(place) };
+            let ok = j.place == name && (k < first || Some(&j.root.0) == root.as_ref());
+            ensure!(ok, "cover {k}: place {} and root {} are not {name} and its box", j.place, show(&j.root.0),);
             ensure!(s == 1 || tree.leaves().all(|l| l.c != b'r'), "cover {k}: an r leaf in a tile not refuted");
             cv.push(Cover { place, root: j.root.0.clone(), tree });
         }
@@ -603,6 +633,10 @@ impl<'m> Claim<'m> {
         if let Some(e) = &ell {
             self.fig.1 = Some(self.fig.1.unwrap_or(e.radius).min(e.radius));
             self.fig.2 = Some(self.fig.2.unwrap_or(e.lambda).max(e.lambda));
+            if let Some(h) = &e.half {
+                let least = self.fig.5.take().unwrap_or_else(|| h.clone());
+                self.fig.5 = Some(least.iter().zip(h).map(|(a, b)| a.min(*b)).collect());
+            }
         }
         let center = match (&mut self.kind, &ell) {
             (Kind::Contraction(c), Some(e)) => return c.cover(&cv[0], p, e, &ext),

@@ -1,4 +1,4 @@
-//! Interval linear algebra: matrix products, the quadratic form xᵀPx, positive definiteness by
+//! Interval linear algebra: matrix products, triangular inverses, spectral-norm bounds, positive definiteness by
 //! interval Cholesky (success proves every symmetric matrix with entries in the intervals
 //! positive definite), determinants by cofactor expansion, and the Krawczyk test.
 
@@ -22,19 +22,31 @@ pub fn mat_mul<T: Num>(a: &[Vec<T>], b: &[Vec<T>]) -> Vec<Vec<T>> {
         .collect()
 }
 
-/// dᵀPd = Σ P_ii d_i² + Σ_{i<j} 2 P_ij d_i d_j (tight squares).
-pub fn quad(p: &[Vec<Iv>], d: &[Iv]) -> Iv {
-    let mut s = Iv::int(0);
-    for (i, row) in p.iter().enumerate() {
-        let mut sq = Iv::int(0);
-        sq.powi(&d[i], 2);
-        s = op(BOp::Add, &s, &op(BOp::Mul, &row[i], &sq));
-        for j in i + 1..d.len().min(row.len()) {
-            let t = op(BOp::Mul, &op(BOp::Mul, &Iv::int(2), &row[j]), &op(BOp::Mul, &d[i], &d[j]));
-            s = op(BOp::Add, &s, &t);
+/// An enclosure of L⁻ᵀ for a lower-triangular L with a positive diagonal: back substitution in
+/// Lᵀ T = I (T upper triangular).
+pub fn inverse_transpose_lower(l: &[Vec<Iv>]) -> Vec<Vec<Iv>> {
+    let n = l.len();
+    // Column j of T solves Lᵀ t = e_j, upward from row j.
+    let column = |j: usize| {
+        let mut t = vec![Iv::int(0); n];
+        for i in (0..=j).rev() {
+            let s =
+                (i + 1..=j).fold(Iv::int(i64::from(i == j)), |s, k| op(BOp::Sub, &s, &op(BOp::Mul, &l[k][i], &t[k])));
+            t[i] = op(BOp::Div, &s, &l[i][i]);
         }
-    }
-    s
+        t
+    };
+    let cols: Vec<Vec<Iv>> = (0..n).map(column).collect();
+    (0..n).map(|i| cols.iter().map(|c| c[i].clone()).collect()).collect()
+}
+
+/// ‖M‖₂ < λ for every matrix in the enclosure M: λ²I − MᵀM certainly positive definite.
+pub fn norm_below(m: &[Vec<Iv>], lambda: f64) -> bool {
+    let l2 = op(BOp::Mul, &Iv::point(lambda), &Iv::point(lambda));
+    let mt: Vec<Vec<Iv>> = (0..m.len()).map(|a| m.iter().map(|r| r[a].clone()).collect()).collect();
+    let g = mat_mul(&mt, m);
+    let at = |i: usize, j: usize| op(BOp::Sub, &if i == j { l2.clone() } else { Iv::int(0) }, &g[i][j]);
+    cholesky(&(0..m.len()).map(|i| (0..m.len()).map(|j| at(i, j)).collect()).collect::<Vec<_>>())
 }
 
 /// Whether the (square) interval matrix is certainly positive definite: Cholesky on its lower
@@ -129,11 +141,18 @@ mod tests {
     }
 
     #[test]
-    fn cholesky_and_quadratic_forms() {
+    fn cholesky_inverses_and_norms() {
         assert!(cholesky(&m(&[&[4.0, 2.0], &[2.0, 3.0]])));
         assert!(!cholesky(&m(&[&[1.0, 2.0], &[2.0, 1.0]])));
         assert!(!cholesky(&m(&[&[1.0, 1.0], &[1.0, 1.0]])), "semidefinite");
         assert!(!cholesky(&m(&[&[1.0, 0.0]])));
+        let l = m(&[&[2.0, 0.0], &[1.0, 4.0]]);
+        let t = inverse_transpose_lower(&l);
+        let lt: Vec<Vec<Iv>> = (0..2).map(|a| l.iter().map(|r| r[a].clone()).collect()).collect();
+        let id = mat_mul(&lt, &t);
+        assert!((0..2).all(|i| (0..2).all(|j| Iv::int(i64::from(i == j)).within(&id[i][j], false))));
+        assert!(norm_below(&m(&[&[0.5, 0.0], &[0.0, 0.3]]), 0.5000001));
+        assert!(!norm_below(&m(&[&[0.5, 0.0], &[0.0, 0.3]]), 0.4999999));
         let d = det(&m(&[&[2.0, 1.0, 0.0], &[1.0, 3.0, 1.0], &[0.0, 1.0, 4.0]]));
         assert_eq!(d, Iv::int(18));
         assert_eq!(det(&m(&[&[0.0, 1.0], &[1.0, 0.0]])), Iv::int(-1));
@@ -141,8 +160,6 @@ mod tests {
         // |J|_P < λ: J = diag(1/2, 1/3) with P = I and λ = 0.6, not λ = 0.4.
         let j = m(&[&[0.5, 0.0], &[0.0, 1.0 / 3.0]]);
         assert!(stein(&m(&[&[1.0, 0.0], &[0.0, 1.0]]), &j, 0.6) && !stein(&m(&[&[1.0, 0.0], &[0.0, 1.0]]), &j, 0.4));
-        let q = quad(&m(&[&[2.0, 1.0], &[1.0, 3.0]]), &[Iv::int(1), Iv::int(-1)]);
-        assert_eq!(q, Iv::int(3));
     }
 
     #[test]

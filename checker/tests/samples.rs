@@ -37,14 +37,27 @@ fn the_provers_certificates() {
     assert_eq!(statuses(&load("osc_undecided")), ["undecided"]);
     assert_eq!(statuses(&load("osc_witness")), ["refuted", "refuted"]);
     let c = check(&load("osc_attraction"));
-    assert!(c.claims[1].figures.iter().any(|f| f == "N = 6 returns"), "{:?}", c.claims[1].figures);
+    assert!(c.claims[1].figures.iter().any(|f| f == "N = 49 returns"), "{:?}", c.claims[1].figures);
     let c = check(&load("osc_two"));
     assert!(c.claims[0].figures.iter().any(|f| f.contains("2 identities of claims not in this certificate")));
-    // The prover's contraction on [0, 0.3333] is false: (β, v) = (0, −1.7) at α = 0 lies in its
-    // ellipsoid and the domain but not in R (E = 1.445 > Ec = 1).
-    let c = check(&load("osc_full"));
+    // A contraction ellipsoid ten times too large (L / 10): it reaches states where the branch
+    // is not certain (the prover's early unsound contraction, whose ellipsoid left R, was of this
+    // kind).
+    let mut v = load("osc_refuted");
+    let rec = &mut v["claims"][0]["tiles"]["records"][0];
+    for row in rec["data"]["L"].as_array_mut().unwrap() {
+        for x in row.as_array_mut().unwrap() {
+            *x = json!(x.as_f64().unwrap() / 10.0);
+        }
+    }
+    rec["data"]["half_widths"] = json!(null);
+    let c = check(&v);
     assert_eq!(c.verdict, Verdict::Rejected);
-    assert!(c.message.contains("claim contraction: tile 0") && c.message.contains("c: the set"), "{}", c.message);
+    assert!(
+        c.message.contains("claim contraction: tile 0") && c.message.contains("contraction cover"),
+        "{}",
+        c.message
+    );
     // An attraction claim without the contraction claim it names cannot be checked.
     let c = check(&load("osc_refuted_alone"));
     assert!(c.verdict == Verdict::Rejected && c.message.contains("into: the contraction claim"), "{}", c.message);
@@ -109,16 +122,16 @@ fn tampered_samples_are_rejected() {
         *r = json!(s);
     });
     rejected("osc_attraction", "returns", |v| v["claims"][1]["tiles"]["records"][0]["data"]["returns"] = json!(2));
-    // The extents shrunk: no longer a bound of the ellipsoid's extent.
-    rejected("osc_attraction", "extent 0", |v| {
-        let e = &mut v["claims"][1]["tiles"]["records"][0]["data"]["extents"][0];
-        *e = json!(e.as_f64().unwrap() * 0.9);
+    // The shape made larger (L scaled down): a point of the ellipsoid then fails a rule.
+    rejected("osc_attraction", "contraction cover", |v| {
+        let l = &mut v["claims"][1]["tiles"]["records"][0]["data"]["L"][0][0];
+        *l = json!(l.as_f64().unwrap() * 0.5);
     });
-    rejected("osc_attraction", "root side 1", |v| {
+    rejected("osc_attraction", "root is not", |v| {
         let r = &mut v["claims"][1]["tiles"]["records"][0]["covers"][0]["root"][1][0];
         *r = json!(r.as_f64().unwrap() + 0.01);
     });
-    rejected("osc_attraction", "λ²P - JᵀPJ", |v| {
+    rejected("osc_attraction", "< λ is not certain", |v| {
         v["claims"][1]["tiles"]["records"][0]["data"]["lambda"] = json!(0.2)
     });
     // Witnesses moved out of their tile or leaf, or made to refute nothing.

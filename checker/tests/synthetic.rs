@@ -39,15 +39,20 @@ fn cover(root: Value, tree: &str, ranks: Value) -> Value {
     json!({"place": "state", "root": root, "tree": tree, "ranks": ranks})
 }
 
+/// A contraction cover in the ellipsoid's coordinates, root [−r, r].
+fn ball(r: f64, tree: &str) -> Value {
+    json!({"place": "ellipsoid", "root": [[-r, r]], "tree": tree, "ranks": null})
+}
+
 fn ell(returns: Option<i64>) -> Value {
-    let mut d = json!({"P": [[1]], "radius": 0.5, "lambda": 0.6, "extents": [1.0000001], "gain": null});
+    let mut d = json!({"L": [[1]], "radius": 0.5, "lambda": 0.6, "gain": null});
     if let Some(n) = returns {
         d["returns"] = json!(n);
     }
     d
 }
 
-const CONTRACTION: &str = "for every parameter value in a certified tile: the ellipsoid {x : (x - c)ᵀP(x - c) <= r^2} around the fixed point c = (0) lies in the set S and in branch only, f maps it into itself, and |f(x) - f(y)|_P <= λ |x - y|_P on it, with λ < 1";
+const CONTRACTION: &str = "for every parameter value in a certified tile: the ellipsoid {x : |Lᵀ(x - c)|_2 <= r} around the fixed point c = (0) lies in the set S and in branch only, f maps it into itself, and |f(x) - f(y)|_P <= λ |x - y|_P on it, with P = LLᵀ and λ < 1";
 
 fn claims() -> Vec<Value> {
     let all = json!([["-inf", "inf"]]);
@@ -59,13 +64,13 @@ fn claims() -> Vec<Value> {
         json!({"name": "contraction", "kind": "contraction",
                "spec": {"center": [["num", "0"]], "branch": "only", "inside": "S", "loop": "open"},
                "statement": CONTRACTION, "status": "certified",
-               "tiles": tiles("c", vec![record("certified", ell(None), vec![cover(json!([[-1, 1]]), "c", Value::Null)])]),
+               "tiles": tiles("c", vec![record("certified", ell(None), vec![ball(0.5, "c")])]),
                "outcomes": certified()}),
         json!({"name": "attraction", "kind": "attraction",
                "spec": {"set": "S", "into": "contraction", "places": ["state"], "refute": null},
                "statement": "for every parameter value in a certified tile: every orbit of f from the set S enters the contracting ellipsoid of claim contraction within N returns",
                "status": "certified",
-               "tiles": tiles("c", vec![record("certified", ell(Some(2)), vec![cover(json!([[-1, 1]]), "c", Value::Null), cover(all.clone(), "000oa0ak00ka0ao", json!("1001"))])]),
+               "tiles": tiles("c", vec![record("certified", ell(Some(2)), vec![ball(0.5, "c"), cover(all.clone(), "000oa0ak00ka0ao", json!("1001"))])]),
                "outcomes": certified()}),
         json!({"name": "decrease", "kind": "decrease",
                "spec": {"function": "q", "set": "T", "bound": ["num", "-1/2"], "places": ["state"], "peak": null},
@@ -135,10 +140,10 @@ fn tampered_certificates_are_rejected() {
     assert_eq!(tamper(0, |c| tree(c, "b")).0, Verdict::Valid);
     rej(0, &|c| tree(c, "0bo"), "leaf 'o'");
     rej(0, &|c| c["statement"] = json!("f maps S into itself"), "statement");
-    rej(1, &|c| c["tiles"]["records"][0]["data"]["lambda"] = json!(0.4), "positive definite");
-    rej(1, &|c| c["tiles"]["records"][0]["data"]["radius"] = json!(1.5), "root side 0");
-    rej(1, &|c| c["tiles"]["records"][0]["data"]["extents"] = json!([0.99]), "extent 0");
-    rej(1, &|c| c["tiles"]["records"][0]["data"]["P"] = json!([[-1]]), "positive definite");
+    rej(1, &|c| c["tiles"]["records"][0]["data"]["lambda"] = json!(0.4), "< λ is not certain");
+    rej(1, &|c| c["tiles"]["records"][0]["data"]["radius"] = json!(1.5), "root is not");
+    rej(1, &|c| c["tiles"]["records"][0]["data"]["L"] = json!([[-1]]), "lower triangular");
+    rej(1, &|c| c["tiles"]["records"][0]["data"]["half_widths"] = json!([0.51]), "half-width 0");
     // Ranks that the refinement of the leaves still proves (every image is in |x| <= 0.45), and
     // a leaf of rank 0 whose image meets itself.
     let ranks = |c: &mut Value, t: &str, r: &str| {
@@ -381,7 +386,7 @@ fn a_periodic_orbit_refutes_attraction() {
         {"name": "out", "guard": [["<=", quarter, q]], "steps": [[["x"], [["neg", ["^", ["var", "x"], 3]]]]], "requires": [], "let": [], "forms": []}]);
     m["sets"] = json!([{"name": "S", "doc": "", "constraints": [["<=", q, ["num", "4"]]]}]);
     let ell = |ret: bool| {
-        let mut d = json!({"P": [[1]], "radius": 0.4, "lambda": 0.6, "extents": [1.0000001], "gain": null});
+        let mut d = json!({"L": [[1]], "radius": 0.4, "lambda": 0.6, "gain": null});
         if ret {
             d["returns"] = json!(0);
         }
@@ -390,7 +395,7 @@ fn a_periodic_orbit_refutes_attraction() {
     let st = CONTRACTION.replace("branch only", "branch in");
     let contraction = json!({"name": "contraction", "kind": "contraction",
         "spec": {"center": [["num", "0"]], "branch": "in", "inside": "S", "loop": "open"}, "statement": st, "status": "certified",
-        "tiles": tiles("c", vec![record("certified", ell(false), vec![cover(json!([[-0.45, 0.45]]), "c", Value::Null)])]), "outcomes": certified()});
+        "tiles": tiles("c", vec![record("certified", ell(false), vec![ball(0.4, "c")])]), "outcomes": certified()});
     let orbit = |mid: f64| {
         json!({"status": "refuted", "data": ell(false), "covers": [],
         "refutation": {"orbit": {"box": [[0.99, 1.01]], "mid": [mid], "inverse": [[0.125]]}}})

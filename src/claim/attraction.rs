@@ -468,13 +468,7 @@ impl TileProver for Prover {
             );
         }
         // The size below which transient leaves are ranked: the ellipsoid's extent.
-        let size: Vec<f64> = match crate::linalg::inverse_diagonal(&d.p) {
-            Some(diag) => diag
-                .iter()
-                .map(|x| (d.radius * x.max(0.0).sqrt()).clamp(1e-3, 0.25))
-                .collect(),
-            None => vec![0.25; self.contraction.n],
-        };
+        let size: Vec<f64> = d.extents().iter().map(|h| h.clamp(1e-3, 0.25)).collect();
         let mut arenas: Vec<Arena> = self
             .places
             .iter()

@@ -1,20 +1,26 @@
 //! Claim kind `contraction`: for every parameter p of a tile, the part K(p) = E(p) ∩ D of the
-//! Lyapunov ellipsoid E(p) = {x : (x − c(p))ᵀP(x − c(p)) ≤ r²} in the domain D, around the fixed
-//! point c(p) ∈ D of branch b, lies in a set S and in branch b, and f contracts it:
-//! ‖f(x) − f(y)‖_P ≤ λ‖x − y‖_P on K(p) with λ < 1, so f(K(p)) ⊆ K(p) and every orbit in K(p)
-//! converges to c(p) (`proofs/contraction.md`).
+//! Lyapunov ellipsoid E(p) = {x : ‖Lᵀ(x − c(p))‖₂ ≤ r} (P = LLᵀ, L lower triangular) in the
+//! domain D, around the fixed point c(p) ∈ D of branch b, lies in a set S and in branch b, and
+//! f contracts it: ‖f(x) − f(y)‖_P ≤ λ‖x − y‖_P on K(p) with λ < 1, so f(K(p)) ⊆ K(p) and every
+//! orbit in K(p) converges to c(p) (`proofs/contraction.md`).
 //!
-//! **Proof.** The cover's root contains E(p): it holds c(p) ± r√dᵢ along each axis i, where
-//! dᵢP − eᵢeᵢᵀ ≻ 0 (the `extents`), so that zᵢ² ≤ dᵢ zᵀPz ≤ dᵢr² on E(p). Each leaf X meeting K(p) is `c`: on its points in D, b is the only
-//! possible branch and is valid, the constraints of S and of b's guard hold, the image is in D,
-//! and λ²P − JᵀPJ ≻ 0 for J ⊇ Df (dual numbers), i.e. ‖J‖_P < λ for every Jacobian of f there.
-//! D's constraints are affine in the state (a claim identity), so K(p) is convex: for x, y ∈ K(p)
-//! the segment between them lies in K(p), and ‖f(x) − f(y)‖_P ≤ λ‖x − y‖_P (mean-value
-//! inequality); with f(c) = c (an exact identity of the model), ‖f(x) − c‖_P ≤ λr ≤ r and
-//! f(x) ∈ D.
+//! **Proof.** The cover lives in the ellipsoid's coordinates y = Lᵀ(x − c): its root [−r, r]ⁿ
+//! holds the ball ‖y‖ ≤ r, which is E(p). A leaf Y with inf ‖Y‖² > r² is outside E; otherwise
+//! its states lie in the box X = c(P) + T·Y, T ⊇ L⁻ᵀ (interval back substitution). Each leaf
+//! meeting K(p) is `c`: on the points of X in D, b is the only possible branch and is valid,
+//! the constraints of S and of b's guard hold, the image is in D, and ‖M‖₂ < λ for
+//! M = Lᵀ·J·T ∋ LᵀJ(x)L⁻ᵀ, J ⊇ Df on X (dual numbers): ‖Df(x)‖_P < λ there. D's constraints are
+//! affine in the state (a claim identity), so K(p) is convex: for x, y ∈ K(p) the segment
+//! between them lies in K(p), and ‖f(x) − f(y)‖_P ≤ λ‖x − y‖_P (mean-value inequality); with
+//! f(c) = c (an exact identity of the model), ‖f(x) − c‖_P ≤ λr ≤ r and f(x) ∈ D.
 //!
-//! The prover chooses P from the discrete Lyapunov equation of the Jacobian at the centre, λ
-//! between ‖J‖_P there and 1, and r by bisection as the largest radius its cover proves.
+//! **Half-widths.** The segment c ± tᵉᵢ lies in E(p) for |t| ≤ hᵢ = r/‖Lᵢ‖ = r/√Pᵢᵢ (row i of
+//! L: ‖Lᵀeᵢ‖ = ‖Lᵢ‖); the tile stores a lower bound of each, with the segment proved in D, so
+//! K(p) holds it.
+//!
+//! The prover chooses P from the discrete Lyapunov equation of the Jacobian at the centre, L its
+//! Cholesky factor, λ between ‖J‖_P there and 1, and r by bisection as the largest radius its
+//! cover proves.
 
 use super::place::{fails, holds, PlaceEval};
 use super::{tile_mid, Claim, CoverRecord, Run, Spec, TileOutcome, TileProver};
@@ -30,6 +36,9 @@ fn pt(x: f64) -> I {
     I::try_from((x, x)).unwrap_or(I::EMPTY)
 }
 
+/// The boxes of a search's first attempted cover (later ones: 8 times the last proved cover's).
+const FIRST_ATTEMPT: u64 = 1500;
+
 /// Which radius a search for a contracting ellipsoid proves.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Radius {
@@ -41,35 +50,83 @@ pub enum Radius {
     First,
 }
 
-/// An ellipsoid's data.
+/// An ellipsoid's data: E = {x : ‖Lᵀ(x − c)‖ ≤ r}.
 #[derive(Clone, Debug)]
 pub struct Data {
-    /// The shape.
-    pub p: Vec<Vec<f64>>,
+    /// The shape's lower-triangular factor L (P = LLᵀ).
+    pub l: Vec<Vec<f64>>,
     /// The radius.
     pub radius: f64,
     /// The contraction factor.
     pub lambda: f64,
+    lt: IMat,
+    t: IMat,
 }
 
 impl Data {
-    /// As the certificate records it.
+    /// The ellipsoid of factor L, radius r and factor λ.
+    pub fn new(l: Vec<Vec<f64>>, radius: f64, lambda: f64) -> Data {
+        let t = linalg::inverse_transpose_lower(&l);
+        let lt = linalg::transpose(&linalg::point(&l));
+        Data {
+            l,
+            radius,
+            lambda,
+            lt,
+            t,
+        }
+    }
+
+    /// As the certificate records it (the half-widths are added for a certified tile).
     pub fn to_json(&self) -> Value {
-        json!({"P": self.p, "radius": self.radius, "lambda": self.lambda, "extents": Contraction::extents(&self.p)})
+        json!({"L": self.l, "radius": self.radius, "lambda": self.lambda})
+    }
+
+    /// y = Lᵀz.
+    pub fn coordinates(&self, z: &[I]) -> Vec<I> {
+        self.lt
+            .iter()
+            .map(|row| row.iter().zip(z).fold(pt(0.0), |s, (a, b)| s + *a * *b))
+            .collect()
+    }
+
+    /// The states c + T·y of ellipsoid coordinates y (T ⊇ L⁻ᵀ).
+    pub fn states(&self, c: &[I], y: &[I]) -> Vec<I> {
+        self.t
+            .iter()
+            .zip(c)
+            .map(|(row, ci)| row.iter().zip(y).fold(*ci, |s, (a, b)| s + *a * *b))
+            .collect()
+    }
+
+    /// hᵢ = r/‖Lᵢ‖ (row i of L, i.e. r/√Pᵢᵢ), enclosed: the segment c + [−hᵢ, hᵢ]eᵢ lies in E.
+    pub fn half_widths(&self) -> Vec<I> {
+        self.l
+            .iter()
+            .map(|row| pt(self.radius) / row.iter().fold(pt(0.0), |s, x| s + pt(*x).sqr()).sqrt())
+            .collect()
+    }
+
+    /// The extent of E along each axis, r‖(L⁻ᵀ)ᵢ‖ (row i of T; floating point, for choices).
+    pub fn extents(&self) -> Vec<f64> {
+        self.t
+            .iter()
+            .map(|row| self.radius * row.iter().map(|x| x.mid().powi(2)).sum::<f64>().sqrt())
+            .collect()
+    }
+
+    /// ‖Lᵀ J L⁻ᵀ‖₂ < λ for every J in the enclosure.
+    pub fn contracts(&self, j: &IMat) -> bool {
+        linalg::norm_below(
+            &linalg::mul(&self.lt, &linalg::mul(j, &self.t)),
+            self.lambda,
+        )
     }
 }
 
-/// V(x) = Σᵢ Pᵢᵢ zᵢ² + 2 Σ_{i<j} Pᵢⱼ zᵢ zⱼ with z = x − c (the certificate's form).
-pub fn quadratic(p: &[Vec<f64>], z: &[I]) -> I {
-    let n = z.len();
-    let mut v = pt(0.0);
-    for i in 0..n {
-        v += pt(p[i][i]) * z[i].sqr();
-        for j in i + 1..n {
-            v += pt(2.0 * p[i][j]) * z[i] * z[j];
-        }
-    }
-    v
+/// V = ‖Lᵀz‖² for z = x − c: E = {V ≤ r²}.
+pub fn quadratic(d: &Data, z: &[I]) -> I {
+    d.coordinates(z).iter().fold(pt(0.0), |s, y| s + y.sqr())
 }
 
 /// A compiled contraction: the branch's place, the centre as a function of the parameters.
@@ -83,6 +140,8 @@ pub struct Contraction {
     pub n: usize,
     /// Closed loop.
     pub closed: bool,
+    /// The state variable along which the shape is made widest.
+    pub widest: Option<usize>,
 }
 
 impl Contraction {
@@ -93,6 +152,7 @@ impl Contraction {
             branch,
             inside,
             control,
+            widest,
         } = &claim.spec
         else {
             return Err("not a contraction claim".into());
@@ -131,6 +191,7 @@ impl Contraction {
             center: c,
             n: model.state.len(),
             closed: *control == Loop::Closed,
+            widest: *widest,
         })
     }
 
@@ -143,7 +204,7 @@ impl Contraction {
     /// V over a box of states, for every centre of the tile.
     pub fn v(&self, d: &Data, x: &[I], c: &[I]) -> I {
         let z: Vec<I> = x.iter().zip(c).map(|(a, b)| *a - *b).collect();
-        quadratic(&d.p, &z)
+        quadratic(d, &z)
     }
 
     /// The Jacobian of the branch over a box (its points in the domain), as an interval matrix.
@@ -156,47 +217,37 @@ impl Contraction {
             .collect()
     }
 
-    /// The cover's root, which contains every E(p) of the tile: c(P) ± r√dᵢ along each axis,
-    /// where dᵢ P − eᵢeᵢᵀ ≻ 0 (so zᵢ² ≤ dᵢ zᵀPz: the ellipsoid's extent along axis i is at most
-    /// r√dᵢ). `None` if that is not proved.
-    pub fn root(&self, d: &Data, tile: &Boxd) -> Option<Boxd> {
-        let c = self.center(tile);
-        let ext = Self::extents(&d.p)?;
-        let sides: Vec<(f64, f64)> = (0..self.n)
-            .map(|i| {
-                let h = (pt(d.radius) * pt(ext[i]).sqrt()).sup();
-                ((c[i] - pt(h)).inf(), (c[i] + pt(h)).sup())
-            })
-            .collect();
-        sides
-            .iter()
-            .all(|(a, b)| a.is_finite() && b.is_finite())
-            .then(|| Boxd::new(&sides))
+    /// The cover's root in the ellipsoid's coordinates: [−r, r]ⁿ, which holds the ball ‖y‖ ≤ r.
+    pub fn root(&self, d: &Data) -> Boxd {
+        Boxd::new(&vec![(-d.radius, d.radius); self.n])
     }
 
-    /// Extents dᵢ ≥ (P⁻¹)ᵢᵢ with dᵢ P − eᵢeᵢᵀ proved positive definite.
-    pub fn extents(p: &[Vec<f64>]) -> Option<Vec<f64>> {
-        let diag = linalg::inverse_diagonal(p)?;
-        diag.iter()
+    /// Lower bounds of the half-widths hᵢ of E on each axis through the centre over the tile,
+    /// each with the segment c + [−hᵢ, hᵢ]eᵢ proved in the domain (0 where it is not).
+    pub fn half_widths(&self, d: &Data, tile: &Boxd, gain: Option<&[Vec<f64>]>) -> Vec<f64> {
+        let c = self.center(tile);
+        d.half_widths()
+            .iter()
             .enumerate()
-            .map(|(i, &x)| {
-                let di = x * (1.0 + 1e-9) + 1e-300;
-                Self::extent_ok(p, i, di).then_some(di)
+            .map(|(i, h)| {
+                let h = h.inf().max(0.0);
+                let mut seg = c.clone();
+                seg[i] = c[i] + I::try_from((-h, h)).unwrap_or(I::EMPTY);
+                let sb = Boxd::new(&seg.iter().map(|x| (x.inf(), x.sup())).collect::<Vec<_>>());
+                let vals = self.place.eval(&sb, tile, gain, false);
+                let inside = self
+                    .place
+                    .ctx
+                    .domain
+                    .iter()
+                    .all(|k| super::place::holds_closed(&vals, k));
+                if inside && h.is_finite() {
+                    h
+                } else {
+                    0.0
+                }
             })
             .collect()
-    }
-
-    /// dᵢ P − eᵢeᵢᵀ ≻ 0.
-    pub fn extent_ok(p: &[Vec<f64>], i: usize, di: f64) -> bool {
-        let n = p.len();
-        let m: IMat = (0..n)
-            .map(|r| {
-                (0..n)
-                    .map(|c| pt(di) * pt(p[r][c]) - pt(if r == i && c == i { 1.0 } else { 0.0 }))
-                    .collect()
-            })
-            .collect();
-        linalg::positive_definite(&m)
     }
 
     /// Decides one box of the contraction cover.
@@ -208,12 +259,19 @@ impl Contraction {
         tile: &Boxd,
         gain: Option<&[Vec<f64>]>,
     ) -> Decision {
-        let c = self.center(tile);
         let r2 = pt(d.radius) * pt(d.radius);
-        if self.v(d, &bx.sides(), &c).inf() > r2.sup() {
+        let y = bx.sides();
+        if y.iter().fold(pt(0.0), |s, v| s + v.sqr()).inf() > r2.sup() {
             return Decision::Leaf(leaf::OUTSIDE);
         }
-        let vals = self.place.eval(bx, tile, gain, true);
+        let x = d.states(&self.center(tile), &y);
+        if x.iter()
+            .any(|v| v.is_empty() || !v.inf().is_finite() || !v.sup().is_finite())
+        {
+            return Decision::Split(bx.widest());
+        }
+        let xb = Boxd::new(&x.iter().map(|v| (v.inf(), v.sup())).collect::<Vec<_>>());
+        let vals = self.place.eval(&xb, tile, gain, true);
         let pe = &self.place;
         if pe
             .ctx
@@ -238,15 +296,12 @@ impl Contraction {
             .chain(&b.guard)
             .chain(&b.image_constraints)
             .all(|c| holds(&vals, c));
-        if only && inside && pe.valid(&vals, b) {
-            let j = self.jacobian(&bx.sides(), tile, gain);
-            if linalg::positive_definite(&linalg::stein(&linalg::point(&d.p), &j, d.lambda)) {
-                return Decision::Leaf(leaf::CONTRACT);
-            }
+        if only && inside && pe.valid(&vals, b) && d.contracts(&self.jacobian(&x, tile, gain)) {
+            return Decision::Leaf(leaf::CONTRACT);
         }
         if depth == u32::MAX {
             return Decision::Undecided(if only && inside {
-                "‖Df‖_P ≤ λ not proved on the box".into()
+                "‖Df‖_P < λ not proved on the box".into()
             } else {
                 "the box is not proved inside the set and the branch".into()
             });
@@ -254,37 +309,94 @@ impl Contraction {
         Decision::Split(bx.widest())
     }
 
-    /// The cover of the ellipsoid, if its root exists.
+    /// The cover of the ellipsoid, in its coordinates.
     pub fn cover(
         &self,
         d: &Data,
         tile: &Boxd,
         gain: Option<&[Vec<f64>]>,
         budget: Budget,
-    ) -> Option<CoverRecord> {
-        let root = self.root(d, tile)?;
+    ) -> CoverRecord {
         let tree = build(
             &|bx: &Boxd, depth: u32| self.decide(d, bx, depth, tile, gain),
-            root,
+            self.root(d),
             budget,
         );
-        Some(CoverRecord {
-            place: "state".into(),
+        CoverRecord {
+            place: "ellipsoid".into(),
             tree,
             ranks: None,
-        })
+        }
     }
 
-    /// Chooses P at the tile's centre (floating point: only a choice) and ‖J‖_P there.
+    /// Chooses the shape at the tile's centre (floating point: only a choice): P, its factor
+    /// L, and λ₀ = ‖J‖_P there. Without `widest`, P from `linalg::contracting_shape`; with it,
+    /// P solves (J/μ)ᵀP(J/μ) − P = −diag(q), μ = (ρ(J) + 1)/2, with the weights q found by a
+    /// coordinate search (a factor 4 on each weight in turn, while the gain is > 5 %, from qᵢ = 1/(1 + |cᵢ|)²) that
+    /// maximizes the half-width along that variable proved by a quick search (covers of at
+    /// most 512 boxes).
     pub fn shape(&self, tile: &Boxd, gain: Option<&[Vec<f64>]>) -> Option<(Vec<Vec<f64>>, f64)> {
         let mid = tile_mid(tile);
         let pb = Boxd::new(&mid.iter().map(|&v| (v, v)).collect::<Vec<_>>());
         let c: Vec<I> = self.center(&pb);
         let j = linalg::mid(&self.jacobian(&c, &pb, gain));
-        if j.iter().flatten().any(|x| !x.is_finite()) || linalg::spectral_radius(&j) >= 1.0 {
+        let rho = linalg::spectral_radius(&j);
+        if j.iter().flatten().any(|x| !x.is_finite()) || !(rho < 1.0) {
             return None;
         }
-        linalg::contracting_shape(&j)
+        let Some(w) = self.widest else {
+            let (p, lam0) = linalg::contracting_shape(&j)?;
+            return Some((linalg::cholesky_factor(&p)?, lam0));
+        };
+        let mu = (rho + 1.0) / 2.0;
+        let scaled: Vec<Vec<f64>> = j
+            .iter()
+            .map(|r| r.iter().map(|x| x / mu).collect())
+            .collect();
+        let quick = Budget {
+            max_depth: 24,
+            max_leaves: 512,
+        };
+        let candidate = |q: &[f64]| -> Option<(Vec<Vec<f64>>, f64, f64)> {
+            let p = linalg::lyapunov(&scaled, q)?;
+            let lam0 = linalg::p_norm(&p, &j);
+            let l = linalg::cholesky_factor(&p)?;
+            if !(lam0 < 1.0) {
+                return None;
+            }
+            let proved = self.search_with(
+                &l,
+                Self::lambda(lam0, 0),
+                tile,
+                gain,
+                quick,
+                Radius::Largest,
+            );
+            let h = proved.map_or(0.0, |(d, _)| d.half_widths()[w].inf());
+            Some((l, lam0, h))
+        };
+        let mut q: Vec<f64> = c.iter().map(|x| 1.0 / (1.0 + x.mag()).powi(2)).collect();
+        let mut best = candidate(&q)?;
+        let mut improved = true;
+        while improved {
+            improved = false;
+            for i in 0..self.n {
+                for f in [4.0, 0.25] {
+                    let mut t = q.clone();
+                    t[i] *= f;
+                    if let Some(c) = candidate(&t).filter(|c| c.2 > best.2 * 1.05) {
+                        (q, best, improved) = (t, c, true);
+                    }
+                }
+            }
+        }
+        Some((best.0, best.1))
+    }
+
+    /// The contraction factor tried first (k = 0) and second: 90 % and 97 % of the way from λ₀
+    /// to 1.
+    fn lambda(lam0: f64, k: usize) -> f64 {
+        lam0 + [0.9, 0.97][k] * (1.0 - lam0)
     }
 
     /// A proved ellipsoid of the radius asked for (the shape P and λ from the Jacobian at the
@@ -297,9 +409,7 @@ impl Contraction {
         radius: Radius,
     ) -> Option<(Data, CoverRecord)> {
         let (p, lam0) = self.shape(tile, gain)?;
-        [0.25, 0.75]
-            .into_iter()
-            .find_map(|t| self.search_with(&p, lam0 + t * (1.0 - lam0), tile, gain, budget, radius))
+        (0..2).find_map(|k| self.search_with(&p, Self::lambda(lam0, k), tile, gain, budget, radius))
     }
 
     fn search_with(
@@ -311,28 +421,25 @@ impl Contraction {
         budget: Budget,
         radius: Radius,
     ) -> Option<(Data, CoverRecord)> {
-        let p = p.to_vec();
         let trial = Self::trial(budget);
         // An attempt may use 8 times the leaves of the last proved cover (at least 256): a
         // failing one is cut short long before the trial budget.
         let attempt = |r: f64, last: Option<&(Data, CoverRecord)>| -> Option<(Data, CoverRecord)> {
-            let d = Data {
-                p: p.clone(),
-                radius: r,
-                lambda,
-            };
-            let used = last.map_or(trial.max_leaves, |(_, c)| 8 * c.tree.leaves.len() as u64);
+            let d = Data::new(p.to_vec(), r, lambda);
+            let used = last.map_or(trial.max_leaves.min(1500), |(_, c)| {
+                8 * c.tree.leaves.len() as u64
+            });
             let limit = Budget {
                 max_leaves: trial.max_leaves.min(used.max(256)),
                 ..trial
             };
-            let c = self.cover(&d, tile, gain, limit)?;
+            let c = self.cover(&d, tile, gain, limit);
             c.tree.proved().then_some((d, c))
         };
         // Grow by GROWTH until a cover fails, then bisect geometrically: the radius found is
         // within a factor GROWTH^(1/64) (3 %) of the largest the covers prove.
         const GROWTH: f64 = 8.0;
-        let mut r = self.first_radius(&p, tile)?;
+        let mut r = self.first_radius(p, tile)?;
         if radius == Radius::First {
             return attempt(r, None);
         }
@@ -367,19 +474,19 @@ impl Contraction {
     /// The budget of one attempted cover: failing attempts are cut short.
     fn trial(budget: Budget) -> Budget {
         Budget {
-            max_depth: budget.max_depth.min(24),
-            max_leaves: budget.max_leaves.min(1500),
+            max_depth: budget.max_depth.min(40),
+            max_leaves: budget.max_leaves.min(1 << 16),
         }
     }
 
     /// The first radius tried: an ellipsoid tiny next to the centre's size.
-    fn first_radius(&self, p: &[Vec<f64>], tile: &Boxd) -> Option<f64> {
+    fn first_radius(&self, l: &[Vec<f64>], tile: &Boxd) -> Option<f64> {
         let c = self.center(tile);
-        let diag = linalg::inverse_diagonal(p)?;
+        let h = Data::new(l.to_vec(), 1.0, 0.0).extents();
         let scale = (0..self.n)
-            .map(|i| (1.0 + c[i].mag()) / diag[i].max(1e-300).sqrt())
+            .map(|i| (1.0 + c[i].mag()) / h[i].max(1e-300))
             .fold(f64::INFINITY, f64::min);
-        Some(1e-6 * scale)
+        scale.is_finite().then_some(1e-6 * scale)
     }
 
     /// Why the search proved no ellipsoid: the smallest one tried (with the looser λ), and the
@@ -389,35 +496,37 @@ impl Contraction {
             return "no shape P in which the Jacobian at the centre contracts (floating point)"
                 .into();
         };
-        let lambda = lam0 + 0.75 * (1.0 - lam0);
+        let lambda = Self::lambda(lam0, 1);
         let Some(radius) = self.first_radius(&p, tile) else {
             return "the shape P is singular".into();
         };
-        let d = Data { p, radius, lambda };
+        let d = Data::new(p, radius, lambda);
         let what = format!("the smallest ellipsoid tried (radius {radius:.3e}, λ = {lambda:.4})");
-        match self.cover(&d, tile, gain, Self::trial(budget)) {
-            None => format!("{what} has no root box"),
-            Some(c) => match c.tree.open.first() {
-                // The attempt's budget is the search's own, not --max-boxes or --max-depth.
-                Some(o) => {
-                    let why = ["max-boxes: ", "max-depth: "]
-                        .iter()
-                        .fold(o.reason.as_str(), |r, p| r.strip_prefix(p).unwrap_or(r));
-                    format!("{what} is not proved within an attempt's 1500 boxes: {why}")
-                }
-                None => format!("{what} is proved, but not the tile's conditions (λ < 1, P ≻ 0, the centre in the domain)"),
-            },
+        let first = Budget {
+            max_leaves: FIRST_ATTEMPT,
+            ..Self::trial(budget)
+        };
+        match self.cover(&d, tile, gain, first).tree.open.first() {
+            // The attempt's budget is the search's own, not --max-boxes or --max-depth.
+            Some(o) => {
+                let why = ["max-boxes: ", "max-depth: "]
+                    .iter()
+                    .fold(o.reason.as_str(), |r, p| r.strip_prefix(p).unwrap_or(r));
+                format!("{what} is not proved within an attempt's {FIRST_ATTEMPT} boxes: {why}")
+            }
+            None => format!("{what} is proved, but not the tile's conditions (λ < 1, L triangular with a positive diagonal, the centre in the domain)"),
         }
     }
 
-    /// The tile conditions: 0 ≤ λ < 1, r > 0, P ≻ 0, and the centre in the domain.
+    /// The tile conditions: 0 ≤ λ < 1, r > 0, L lower triangular with a positive diagonal, and
+    /// the centre in the domain.
     pub fn tile_ok(&self, d: &Data, tile: &Boxd, gain: Option<&[Vec<f64>]>) -> bool {
         let c = self.center(tile);
         let cb = Boxd::new(&c.iter().map(|x| (x.inf(), x.sup())).collect::<Vec<_>>());
         let vals = self.place.eval(&cb, tile, gain, false);
         (0.0..1.0).contains(&d.lambda)
             && d.radius > 0.0
-            && linalg::positive_definite(&linalg::point(&d.p))
+            && (0..self.n).all(|i| d.l[i][i] > 0.0 && d.l[i][i + 1..].iter().all(|x| *x == 0.0))
             && self
                 .place
                 .ctx
@@ -455,6 +564,7 @@ impl TileProver for Prover {
         match self.c.search(tile, gain, budget, Radius::Largest) {
             Some((d, cover)) if self.c.tile_ok(&d, tile, gain) => {
                 let mut data = d.to_json();
+                data["half_widths"] = json!(self.c.half_widths(&d, tile, gain));
                 data["gain"] = json!(gain);
                 TileOutcome::from_covers(vec![cover], Some(data))
             }
@@ -515,11 +625,7 @@ mod tests {
         let claims = Claim::all(&m).unwrap();
         let c = Contraction::new(&m, Claim::find(&claims, "contraction").unwrap()).unwrap();
         let tile = Boxd::new(&[(0.0, 0.0208)]);
-        let d = Data {
-            p: vec![vec![1.0, 0.0], vec![0.0, 1.0]],
-            radius: 100.0,
-            lambda: 0.99999,
-        };
+        let d = Data::new(vec![vec![1.0, 0.0], vec![0.0, 1.0]], 100.0, 0.99999);
         // β ∈ [0, 0.04], v ∈ [−2.7, 0.74]: E reaches 3.7 > E_c ≈ 1.04.
         let bx = Boxd::new(&[(-1.7, 0.04), (-2.7, 0.74)]);
         assert!(

@@ -115,6 +115,9 @@ pub enum Spec {
         inside: Option<String>,
         /// Open or closed loop.
         control: Loop,
+        /// The state variable along which the prover makes the ellipsoid widest (a choice of
+        /// shape, not part of the statement).
+        widest: Option<usize>,
     },
     /// Every orbit from a set enters a contraction claim's ellipsoid.
     Attraction {
@@ -350,7 +353,26 @@ impl Spec {
                 })
             }
             "contraction" => {
-                only(t, &key, &["kind", "center", "branch", "inside", "loop"])?;
+                only(
+                    t,
+                    &key,
+                    &["kind", "center", "branch", "inside", "loop", "widest"],
+                )?;
+                let widest = match t.get("widest") {
+                    None => None,
+                    Some(_) => {
+                        let v = get_str(t, &key, "widest")?;
+                        Some(
+                            model
+                                .state
+                                .iter()
+                                .position(|s| s.name == v)
+                                .ok_or_else(|| {
+                                    merr(&format!("{key}.widest"), format!("no state variable {v}"))
+                                })?,
+                        )
+                    }
+                };
                 let center = match t.get("center") {
                     Some(toml::Value::String(s)) if s == "equilibrium" => model
                         .equilibrium
@@ -369,6 +391,7 @@ impl Spec {
                         Some(_) => Some(set_name(model, t, &key, "inside")?),
                     },
                     control: control(t, &key, model)?,
+                    widest,
                 })
             }
             "attraction" => {
@@ -602,6 +625,7 @@ impl Claim {
                 branch,
                 inside,
                 control,
+                ..
             } => json!({
                 "center": center.iter().map(e).collect::<Vec<_>>(), "branch": branch, "inside": inside,
                 "loop": loop_json(*control),
@@ -646,7 +670,7 @@ impl Claim {
             }
             Spec::Invariance { set, .. } => format!("{all}: f maps the set {set} into itself"),
             Spec::Contraction { center, branch, inside, .. } => format!(
-                "{all}: the ellipsoid {{x : (x - c)ᵀP(x - c) <= r^2}} around the fixed point c = ({}) lies in {} and in branch {branch}, f maps it into itself, and |f(x) - f(y)|_P <= λ |x - y|_P on it, with λ < 1",
+                "{all}: the ellipsoid {{x : |Lᵀ(x - c)|_2 <= r}} around the fixed point c = ({}) lies in {} and in branch {branch}, f maps it into itself, and |f(x) - f(y)|_P <= λ |x - y|_P on it, with P = LLᵀ and λ < 1",
                 infix_list(center),
                 inside.as_ref().map_or("the domain".to_string(), |s| format!("the set {s}"))
             ),

@@ -137,6 +137,7 @@ pub fn figures(model: &Model, r: &ClaimResult) -> (Vec<String>, Value) {
                 text.push(format!("ellipsoid radius r ≥ {}", display::lower(rad)));
                 j.insert("radius_at_least".into(), json!(display::lower(rad)));
             }
+            half_widths(model, r, &certified, &mut text, &mut j);
             let n = data
                 .iter()
                 .filter_map(|d| d.get("returns").and_then(|x| x.as_u64()))
@@ -159,6 +160,68 @@ pub fn figures(model: &Model, r: &ClaimResult) -> (Vec<String>, Value) {
         _ => {}
     }
     (text, Value::Object(j))
+}
+
+/// The least proved half-width of the ellipsoids on each state axis through the centre (the tiles' lower
+/// bounds, re-proved by the checker), and, where the centre is away from 0, as a percentage of
+/// |cᵢ| (the quotient of the lower bound by an upper bound of |cᵢ|, rounded down).
+fn half_widths(
+    model: &Model,
+    r: &ClaimResult,
+    certified: &[&crate::tiling::Tile],
+    text: &mut Vec<String>,
+    j: &mut serde_json::Map<String, Value>,
+) {
+    let Ok(c) = crate::claim::ellipsoid::Contraction::new(model, &r.claim) else {
+        return;
+    };
+    let n = model.state.len();
+    let (mut least, mut pct) = (vec![f64::INFINITY; n], vec![f64::INFINITY; n]);
+    for t in certified {
+        let Some(h) = t.outcome.data.as_ref().and_then(|d| d.get("half_widths")) else {
+            return;
+        };
+        let h: Vec<f64> = (0..n).map(|i| h[i].as_f64().unwrap_or(0.0)).collect();
+        let centre = c.center(&t.bx);
+        for i in 0..n {
+            least[i] = least[i].min(h[i]);
+            let pt = |x: f64| {
+                crate::eval::scalar::I::try_from((x, x)).unwrap_or(crate::eval::scalar::I::EMPTY)
+            };
+            let away = !centre[i].is_empty() && centre[i].abs().inf() > 0.0;
+            let q = if away {
+                (pt(h[i]) * pt(100.0) / centre[i].abs()).inf()
+            } else {
+                f64::NAN
+            };
+            pct[i] = pct[i].min(q);
+        }
+    }
+    let names: Vec<&str> = model.state.iter().map(|v| v.name.as_str()).collect();
+    let shown: Vec<String> = (0..n)
+        .map(|i| {
+            let rel = if pct[i].is_finite() {
+                format!(" ({} % of |{}*|)", display::lower(pct[i]), names[i])
+            } else {
+                String::new()
+            };
+            format!("{} ≥ {}{rel}", names[i], display::lower(least[i]))
+        })
+        .collect();
+    text.push(format!(
+        "half-widths of the ellipsoid: {}",
+        shown.join(", ")
+    ));
+    let obj = |v: &[f64]| -> Value {
+        Value::Object(
+            (0..n)
+                .filter(|i| v[*i].is_finite())
+                .map(|i| (names[i].to_string(), json!(display::lower(v[i]))))
+                .collect(),
+        )
+    };
+    j.insert("half_widths_at_least".into(), obj(&least));
+    j.insert("half_widths_percent_at_least".into(), obj(&pct));
 }
 
 fn function_name(r: &ClaimResult) -> String {
