@@ -119,7 +119,7 @@ impl Ell {
         let (n, gain) = (m.state.len(), d.gain.unwrap_or_default());
         let ok = gain.len() == if closed { m.inputs.len() } else { 0 } && gain.iter().all(|r| r.len() == n);
         ensure!(ok && (attraction || d.returns.is_none()), "schema: gain, returns");
-        let hw = d.half_widths.as_ref().is_none_or(|h| h.len() == n && h.iter().all(|x| x.is_finite()));
+        let hw = d.half_widths.as_ref().is_none_or(|h| h.len() == n && h.iter().all(|x| x.is_finite() && *x >= 0.0));
         ensure!(d.l.len() == n && d.l.iter().all(|r| r.len() == n) && hw, "schema: L, half_widths");
         let ok = (0.0..1.0).contains(&d.lambda) && d.radius > 0.0 && d.radius.is_finite();
         ensure!(ok, "tile condition 0 <= λ < 1, r > 0 fails");
@@ -241,7 +241,7 @@ impl<'m> Contr<'m> {
                 show_iv(&reach)
             );
             let mut seg: Vec<Iv> = c.clone();
-            seg[i] = op(BOp::Add, &c[i], &Iv::new(-h.abs(), h.abs()));
+            seg[i] = op(BOp::Add, &c[i], &Iv::new(-h, *h));
             s.pl.run(&seg.iter().map(Iv::outer).collect::<Bx>(), p, ext);
             s.pl.holds(&s.pl.assumed[..nd], &format!("half-width {i}: the segment in the domain"))?;
         }
@@ -633,9 +633,11 @@ impl<'m> Claim<'m> {
         if let Some(e) = &ell {
             self.fig.1 = Some(self.fig.1.unwrap_or(e.radius).min(e.radius));
             self.fig.2 = Some(self.fig.2.unwrap_or(e.lambda).max(e.lambda));
-            if let Some(h) = &e.half {
+            if matches!(self.kind, Kind::Contraction(_)) {
+                // A tile without half-widths has 0 (its centre, proved in the domain).
+                let h = e.half.clone().unwrap_or_else(|| vec![0.0; m.state.len()]);
                 let least = self.fig.5.take().unwrap_or_else(|| h.clone());
-                self.fig.5 = Some(least.iter().zip(h).map(|(a, b)| a.min(*b)).collect());
+                self.fig.5 = Some(least.iter().zip(&h).map(|(a, b)| a.min(*b)).collect());
             }
         }
         let center = match (&mut self.kind, &ell) {

@@ -144,6 +144,8 @@ fn tampered_certificates_are_rejected() {
     rej(1, &|c| c["tiles"]["records"][0]["data"]["radius"] = json!(1.5), "root is not");
     rej(1, &|c| c["tiles"]["records"][0]["data"]["L"] = json!([[-1]]), "lower triangular");
     rej(1, &|c| c["tiles"]["records"][0]["data"]["half_widths"] = json!([0.51]), "half-width 0");
+    let negative = tamper(1, |c| c["tiles"]["records"][0]["data"]["half_widths"] = json!([-0.1]));
+    assert_eq!(negative.0, Verdict::Malformed, "negative half-width: {}", negative.1);
     // Ranks that the refinement of the leaves still proves (every image is in |x| <= 0.45), and
     // a leaf of rank 0 whose image meets itself.
     let ranks = |c: &mut Value, t: &str, r: &str| {
