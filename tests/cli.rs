@@ -1263,8 +1263,8 @@ fn puck_with_slow_poles_says_why_containment_is_undecided() {
     let j = r.json();
     let got: Vec<(String, String)> = statuses(&j);
     assert_eq!(got[0], ("fixed-point".into(), "certified".into()));
-    assert_eq!(got[3], ("containment".into(), "undecided".into()));
-    let reason = j["claims"][3]["undecided_tiles"][0]["reason"]
+    assert_eq!(got[4], ("containment".into(), "undecided".into()));
+    let reason = j["claims"][4]["undecided_tiles"][0]["reason"]
         .as_str()
         .unwrap()
         .to_string();
@@ -1300,34 +1300,43 @@ fn puck_at_the_seed_experiment() {
     let names: Vec<String> = statuses(&j).into_iter().map(|(n, _)| n).collect();
     assert_eq!(
         names,
-        ["fixed-point", "controllability", "spectrum", "containment"]
+        [
+            "fixed-point",
+            "controllability",
+            "spectrum",
+            "invariance",
+            "containment"
+        ]
     );
     assert!(statuses(&j).iter().all(|(_, st)| st == "certified"), "{j}");
-    // The containment ellipsoid reaches at least 1 % of |ż*| along ż (the seed reports 2 %).
-    let pct: f64 = j["claims"][3]["proved"]["half_widths_percent_at_least"]["zd"]
-        .as_str()
-        .unwrap()
-        .parse()
-        .unwrap();
-    assert!(pct >= 1.0, "{pct}");
     let p = only_certificate(dir.path());
     let rec = valid_record(&p);
     let checked: Vec<(String, String)> = statuses(&rec);
     assert_eq!(checked, statuses(&j));
-    // The stored ż half-width h lies in the ellipsoid, independently of T: w* + h e_ż has
-    // ‖Lᵀ h e₄‖ = h ‖row 4 of L‖ ≤ r. And the report's percentage is h / |ż*| = h / √62.
     let cert: serde_json::Value = serde_json::from_slice(&std::fs::read(&p).unwrap()).unwrap();
-    let d = &cert["claims"][3]["tiles"]["records"][0]["data"];
-    let h = d["half_widths"][3].as_f64().unwrap();
-    let row: f64 = (0..4)
-        .map(|k| d["L"][3][k].as_f64().unwrap().powi(2))
-        .sum::<f64>()
-        .sqrt();
-    assert!(h * row <= d["radius"].as_f64().unwrap() * (1.0 + 1e-12));
-    assert!(
-        (100.0 * h / 62f64.sqrt() - pct).abs() < 1e-6 * pct,
-        "{h} {pct}"
-    );
+    // The invariant ellipsoid reaches ≥ 4 % of |ż*| along ż (issue 13's target), the
+    // contracting one ≥ 2 % (the seed reports containment within 2 %).
+    for (k, least) in [(3, 4.0), (4, 2.0)] {
+        let pct: f64 = j["claims"][k]["proved"]["half_widths_percent_at_least"]["zd"]
+            .as_str()
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert!(pct >= least, "claim {k}: {pct}");
+        // The stored ż half-width h lies in the ellipsoid, independently of T: w* + h e_ż has
+        // ‖Lᵀ h e₄‖ = h ‖row 4 of L‖ ≤ r. And the report's percentage is h / |ż*| = h / √62.
+        let d = &cert["claims"][k]["tiles"]["records"][0]["data"];
+        let h = d["half_widths"][3].as_f64().unwrap();
+        let row: f64 = (0..4)
+            .map(|i| d["L"][3][i].as_f64().unwrap().powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!(h * row <= d["radius"].as_f64().unwrap() * (1.0 + 1e-12));
+        assert!(
+            (100.0 * h / 62f64.sqrt() - pct).abs() < 1e-6 * pct,
+            "{h} {pct}"
+        );
+    }
 }
 
 /// The puck's controllability (Proposition 3.2) over a box of task points, via `prove`.

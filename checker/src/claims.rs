@@ -93,7 +93,7 @@ struct Ell {
     t: Vec<Vec<Iv>>,
     r2: Iv,
     radius: f64,
-    lambda: f64,
+    lambda: Option<f64>,
     half: Option<Vec<f64>>,
     gain: Vec<Iv>,
     returns: Option<i64>,
@@ -105,23 +105,25 @@ struct EllData {
     #[serde(rename = "L")]
     l: Vec<Vec<f64>>,
     radius: f64,
-    lambda: f64,
+    lambda: Option<f64>,
     half_widths: Option<Vec<f64>>,
     gain: Option<Vec<Vec<f64>>>,
     returns: Option<i64>,
 }
 
 impl Ell {
-    /// Reads the data and checks the tile conditions: 0 ≤ λ < 1, r > 0, L lower triangular
-    /// with a positive diagonal (so P = LLᵀ ≻ 0, with no proof needed).
-    fn read(d: Option<&RawValue>, m: &Model, closed: bool, attraction: bool) -> R<Ell> {
+    /// Reads the data and checks the tile conditions: 0 ≤ λ < 1 (λ given exactly where f must
+    /// contract), r > 0, L lower triangular with a positive diagonal (so P = LLᵀ ≻ 0, with no
+    /// proof needed).
+    fn read(d: Option<&RawValue>, m: &Model, closed: bool, attraction: bool, contracts: bool) -> R<Ell> {
         let d: EllData = json::read(d.ok_or("tile condition: no tile data")?, "tile data")?;
         let (n, gain) = (m.state.len(), d.gain.unwrap_or_default());
         let ok = gain.len() == if closed { m.inputs.len() } else { 0 } && gain.iter().all(|r| r.len() == n);
         ensure!(ok && (attraction || d.returns.is_none()), "schema: gain, returns");
         let hw = d.half_widths.as_ref().is_none_or(|h| h.len() == n && h.iter().all(|x| x.is_finite() && *x >= 0.0));
         ensure!(d.l.len() == n && d.l.iter().all(|r| r.len() == n) && hw, "schema: L, half_widths");
-        let ok = (0.0..1.0).contains(&d.lambda) && d.radius > 0.0 && d.radius.is_finite();
+        ensure!(d.lambda.is_some() == contracts, "schema: lambda is given exactly where f must contract");
+        let ok = d.lambda.is_none_or(|l| (0.0..1.0).contains(&l)) && d.radius > 0.0 && d.radius.is_finite();
         ensure!(ok, "tile condition 0 <= λ < 1, r > 0 fails");
         let tri = (0..n).all(|i| {
             d.l[i][i] > 0.0 && d.l[i].iter().all(|x| x.is_finite()) && d.l[i][i + 1..].iter().all(|x| *x == 0.0)
@@ -156,6 +158,7 @@ impl Ell {
 /// then the set `inside` assumed, and the domain at the image.
 struct Contr<'m> {
     name: String,
+    contracts: bool,
     center: Vec<Ex>,
     branch: usize,
     inside: Option<usize>,
@@ -182,20 +185,25 @@ pub enum Loop {
 }
 
 impl<'m> Contr<'m> {
-    fn read(m: &'m Model, name: &str, s: &RawValue) -> R<Contr<'m>> {
+    fn read(m: &'m Model, name: &str, s: &RawValue, contracts: bool) -> R<Contr<'m>> {
         let s: ContrSpec = json::read(s, "spec")?;
         ensure!(s.center.len() == m.state.len(), "schema: center: one expression per state variable");
         let (branch, closed) = (m.branch(&s.branch).ok_or("unknown branch")?, s.lp == Loop::Closed);
         let inside = s.inside.map(|i| m.set(&i).ok_or("unknown set")).transpose()?;
         let site = site(m, None, closed, inside.map_or(&[][..], |k| &m.sets[k].cons), &m.domain)?;
         let cpf = Pf::new(m, &[], &s.center.iter().collect::<Vec<_>>())?;
-        Ok(Contr { name: name.into(), center: s.center, branch, inside, closed, site, cpf })
+        Ok(Contr { name: name.into(), contracts, center: s.center, branch, inside, closed, site, cpf })
     }
     fn statement(&self, m: &Model) -> String {
         let c: Vec<String> = self.center.iter().map(|e| e.to_string()).collect();
         let set = self.inside.map_or("the domain".into(), |k| format!("the set {}", m.sets[k].name));
         let (c, b) = (c.join(", "), &m.branches[self.branch].name);
-        format!("{ANY}: the ellipsoid {{x : |Lᵀ(x - c)|_2 <= r}} around the fixed point c = ({c}) lies in {set} and in branch {b}, f maps it into itself, and |f(x) - f(y)|_P <= λ |x - y|_P on it, with P = LLᵀ and λ < 1")
+        let what = if self.contracts {
+            "f maps it into itself, and |f(x) - f(y)|_P <= λ |x - y|_P on it, with P = LLᵀ and λ < 1"
+        } else {
+            "and f maps it into itself"
+        };
+        format!("{ANY}: the ellipsoid {{x : |Lᵀ(x - c)|_2 <= r}} around the fixed point c = ({c}) lies in {set} and in branch {b}, {what}")
     }
     /// The center is a fixed point of the branch; every domain constraint is affine in the state.
     fn identities(&self, m: &Model) -> R<Vec<String>> {
@@ -270,7 +278,23 @@ impl<'m> Contr<'m> {
                 let j = s.pl.image(k, &inputs(seed(&xb, []), p, ext));
                 let j: Vec<Vec<Iv>> = j.iter().map(|d| (0..x.len()).map(|i| d.di(i)).collect()).collect();
                 let g = mat_mul(&e.lt, &mat_mul(&j, &e.t));
-                ensure!(norm_below(&g, e.lambda), "c: |Lᵀ J T|_2 < λ is not certain");
+                if let Some(l) = e.lambda {
+                    ensure!(norm_below(&g, l), "c: |Lᵀ J T|_2 < λ is not certain");
+                    return Ok(());
+                }
+                // ellipsoid-invariance: the mean-value form around the states X̃ = c + T·ỹ of
+                // the leaf's midpoint ỹ (certainly in the domain): every image of X ∩ D has
+                // coordinates in Lᵀ(f(X̃) − c) + G(Y − ỹ), G = Lᵀ J T ∋ LᵀJ(ξ)L⁻ᵀ.
+                let ym: Vec<Iv> = bx.iter().map(|[a, b]| Iv::point(a / 2.0 + b / 2.0)).collect();
+                let xm = states(&ym);
+                s.pl.run(&xm.iter().map(Iv::outer).collect::<Bx>(), p, ext);
+                s.pl.holds(&s.pl.assumed[..nd], "c: the states of the midpoint in the domain")?;
+                let col = |v: Vec<Iv>| v.into_iter().map(|x| vec![x]).collect::<Vec<_>>();
+                let fz = s.pl.image(k, &inputs(xm, p, ext)).iter().zip(&c).map(|(a, b)| op(BOp::Sub, a, b)).collect();
+                let dy = y.iter().zip(&ym).map(|(a, b)| op(BOp::Sub, a, b)).collect();
+                let (lz, gy) = (mat_mul(&e.lt, &col(fz)).concat(), mat_mul(&g, &col(dy)).concat());
+                let img: Vec<Iv> = lz.iter().zip(&gy).map(|(a, b)| op(BOp::Add, a, b)).collect();
+                ensure!(e.ball(&img).neg(false), "c: the image is not certainly in the ellipsoid (mean-value form)");
                 Ok(())
             };
             let at =
@@ -379,8 +403,8 @@ pub fn read<'m>(m: &'m Model, j: &'m json::Claim, all: &'m [json::Claim]) -> R<C
         kind: Kind::Invariance,
         fig,
     };
-    if kind == "contraction" {
-        c.kind = Kind::Contraction(Box::new(Contr::read(m, &c.name, &j.spec)?));
+    if kind == "contraction" || kind == "ellipsoid-invariance" {
+        c.kind = Kind::Contraction(Box::new(Contr::read(m, &c.name, &j.spec, kind == "contraction")?));
         return Ok(c);
     } else if ["fixed-point", "stable", "controllability"].contains(&kind) {
         c.kind = Kind::Fixed(Box::new(Fixed::read(m, j, all)?));
@@ -405,6 +429,7 @@ pub fn read<'m>(m: &'m Model, j: &'m json::Claim, all: &'m [json::Claim]) -> R<C
                 m,
                 i,
                 &t.ok_or(format!("into: the contraction claim {i} is not in this certificate"))?.spec,
+                true,
             )?))
         }
         None => None,
@@ -557,6 +582,7 @@ impl<'m> Claim<'m> {
         figures.extend(match (radius, lambda) {
             (Some(r), Some(l)) => Some(format!("radius >= {}, λ <= {}", dec(r, false), dec(l, true))),
             (None, Some(l)) => Some(format!("spectral radius < {} on every certified tile", dec(l, true))),
+            (Some(r), None) => Some(format!("radius >= {}", dec(r, false))),
             _ => None,
         });
         figures.extend(returns.map(|n| format!("N = {n} returns")));
@@ -613,7 +639,9 @@ impl<'m> Claim<'m> {
                     .then_some(None)
                     .ok_or(format!("tile condition sup bound < 0 fails: bound {}", show_iv(&b)))
             }
-            Kind::Contraction(c) | Kind::Attraction { into: c, .. } => Ell::read(data, m, c.closed, n > 1).map(Some),
+            Kind::Contraction(c) | Kind::Attraction { into: c, .. } => {
+                Ell::read(data, m, c.closed, n > 1, c.contracts).map(Some)
+            }
             _ => Ok(None),
         };
         ensure!(first == 1 || data.is_none(), "schema: tile data must be null");
@@ -632,7 +660,9 @@ impl<'m> Claim<'m> {
         let ell = cond?;
         if let Some(e) = &ell {
             self.fig.1 = Some(self.fig.1.unwrap_or(e.radius).min(e.radius));
-            self.fig.2 = Some(self.fig.2.unwrap_or(e.lambda).max(e.lambda));
+            if let Some(l) = e.lambda {
+                self.fig.2 = Some(self.fig.2.unwrap_or(l).max(l));
+            }
             if matches!(self.kind, Kind::Contraction(_)) {
                 // A tile without half-widths has 0 (its centre, proved in the domain).
                 let h = e.half.clone().unwrap_or_else(|| vec![0.0; m.state.len()]);

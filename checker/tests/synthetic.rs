@@ -538,3 +538,35 @@ fn fixed_point_claims() {
     refuted[2]["tiles"]["records"][0]["refutation"] = json!({"spectrum": "det(I + J) < 0"});
     assert!(check(&cert(refuted, [2.0, 3.0])).message.contains("not certainly"));
 }
+
+/// Kind `ellipsoid-invariance`: the contraction's ellipsoid without a factor λ, proved by the
+/// mean-value form (f(x) = x/2 maps |x| <= 1/2 into |x| <= 1/4); λ given, or missing from a
+/// `contraction` tile, is refused.
+#[test]
+fn an_invariant_ellipsoid_without_a_factor() {
+    let mut inv = claims()[1].clone();
+    inv["name"] = json!("ellipse");
+    inv["kind"] = json!("ellipsoid-invariance");
+    inv["statement"] = json!(CONTRACTION.replace(
+        "f maps it into itself, and |f(x) - f(y)|_P <= λ |x - y|_P on it, with P = LLᵀ and λ < 1",
+        "and f maps it into itself"
+    ));
+    inv["tiles"]["records"][0]["data"] = json!({"L": [[1]], "radius": 0.5, "gain": null});
+    let cert = |c: Value| {
+        let mut v = certificate(vec![c]);
+        v["identities"] = json!(["claim ellipse: the center is a fixed point of branch only"]);
+        check(&v)
+    };
+    let c = cert(inv.clone());
+    assert_eq!(c.verdict, Verdict::Valid, "{}", c.message);
+    assert!(impactcheck::text("f.json", &c).contains("radius >= 5e-1"));
+    let mut with_lambda = inv.clone();
+    with_lambda["tiles"]["records"][0]["data"]["lambda"] = json!(0.6);
+    assert_ne!(cert(with_lambda).verdict, Verdict::Valid);
+    let mut too_large = inv.clone();
+    too_large["tiles"]["records"][0]["data"]["half_widths"] = json!([0.6]);
+    assert_ne!(cert(too_large).verdict, Verdict::Valid);
+    let mut contraction = inv;
+    contraction["kind"] = json!("contraction");
+    assert_ne!(cert(contraction).verdict, Verdict::Valid);
+}

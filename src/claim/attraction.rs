@@ -430,7 +430,7 @@ impl TileProver for Prover {
         if self.refute.is_some() {
             if let Some((d, ccover)) = self.contraction.search(tile, None, budget, Radius::First) {
                 if let Some(r) = self.refutation(&d, tile, run.model) {
-                    let mut o = TileOutcome::from_covers(vec![ccover], Some(d.to_json()));
+                    let mut o = TileOutcome::from_covers(vec![ccover], Some(d.to_json(true)));
                     o.status = Status::Refuted;
                     o.refutation = Some(r);
                     o.split_may_help = false;
@@ -449,7 +449,7 @@ impl TileProver for Prover {
                 may_help,
             );
         };
-        let mut data = d.to_json();
+        let mut data = d.to_json(true);
         // An orbit that refutes the claim at the tile's centre: a narrower tile will refute it,
         // and trying to prove attraction here is futile.
         let centre = Boxd::new(

@@ -14,6 +14,14 @@
 //! between them lies in K(p), and ‖f(x) − f(y)‖_P ≤ λ‖x − y‖_P (mean-value inequality); with
 //! f(c) = c (an exact identity of the model), ‖f(x) − c‖_P ≤ λr ≤ r and f(x) ∈ D.
 //!
+//! **Kind `ellipsoid-invariance`** (f maps K(p) into itself, no factor λ): the `c` rule's last
+//! test is replaced by a mean-value form. With ỹ the midpoint of Y and X̃ = c(P) + T·ỹ ⊆ X
+//! certainly in D, for x = c + L⁻ᵀy ∈ X ∩ D and x̃ = c + L⁻ᵀỹ the segment [x̃, x] lies in X ∩ D
+//! (both convex), so Lᵀ(f(x) − c) = Lᵀ(f(x̃) − c) + LᵀJ̄L⁻ᵀ(y − ỹ) with J̄ an average of Df on it:
+//! it lies in Lᵀ(f(X̃) − c) + M·(Y − ỹ), and the rule proves that box's squared norm ≤ r². With
+//! the image in D, f(K(p)) ⊆ K(p). Its error is second order in the box size, so it proves
+//! much larger ellipsoids than the contraction rule, whose ‖M‖₂ < λ is first order.
+//!
 //! **Half-widths.** The segment c ± tᵉᵢ lies in E(p) for |t| ≤ hᵢ = r/‖Lᵢ‖ = r/√Pᵢᵢ (row i of
 //! L: ‖Lᵀeᵢ‖ = ‖Lᵢ‖); the tile stores a lower bound of each, with the segment proved in D, so
 //! K(p) holds it.
@@ -36,13 +44,14 @@ fn pt(x: f64) -> I {
     I::try_from((x, x)).unwrap_or(I::EMPTY)
 }
 
-/// The boxes of a search's first attempted cover (later ones: 8 times the last proved cover's).
+/// The boxes of a search's first attempted cover (later ones: 2ⁿ⁺² times the last proved
+/// cover's).
 const FIRST_ATTEMPT: u64 = 1500;
 
 /// Which radius a search for a contracting ellipsoid proves.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Radius {
-    /// The largest its covers prove, within 3 %: grown by 8 from the first radius until a cover
+    /// The largest its covers prove, within 4.4 %: doubled from the first radius until a cover
     /// fails, then bisected geometrically.
     Largest,
     /// The first radius tried only, tiny next to the centre's size (for a claim that needs
@@ -77,9 +86,14 @@ impl Data {
         }
     }
 
-    /// As the certificate records it (the half-widths are added for a certified tile).
-    pub fn to_json(&self) -> Value {
-        json!({"L": self.l, "radius": self.radius, "lambda": self.lambda})
+    /// As the certificate records it (the half-widths are added for a certified tile; λ only
+    /// where f must contract).
+    pub fn to_json(&self, contracts: bool) -> Value {
+        if contracts {
+            json!({"L": self.l, "radius": self.radius, "lambda": self.lambda})
+        } else {
+            json!({"L": self.l, "radius": self.radius})
+        }
     }
 
     /// y = Lᵀz.
@@ -142,6 +156,9 @@ pub struct Contraction {
     pub closed: bool,
     /// The state variable along which the shape is made widest.
     pub widest: Option<usize>,
+    /// Whether f must contract the ellipsoid (kind `contraction`) or only map it into itself
+    /// (kind `ellipsoid-invariance`).
+    pub contracts: bool,
 }
 
 impl Contraction {
@@ -153,6 +170,7 @@ impl Contraction {
             inside,
             control,
             widest,
+            contracts,
         } = &claim.spec
         else {
             return Err("not a contraction claim".into());
@@ -192,6 +210,7 @@ impl Contraction {
             n: model.state.len(),
             closed: *control == Loop::Closed,
             widest: *widest,
+            contracts: *contracts,
         })
     }
 
@@ -296,8 +315,16 @@ impl Contraction {
             .chain(&b.guard)
             .chain(&b.image_constraints)
             .all(|c| holds(&vals, c));
-        if only && inside && pe.valid(&vals, b) && d.contracts(&self.jacobian(&x, tile, gain)) {
-            return Decision::Leaf(leaf::CONTRACT);
+        if only && inside && pe.valid(&vals, b) {
+            let j = self.jacobian(&x, tile, gain);
+            let ok = if self.contracts {
+                d.contracts(&j)
+            } else {
+                self.maps_into(d, &y, tile, gain, &j)
+            };
+            if ok {
+                return Decision::Leaf(leaf::CONTRACT);
+            }
         }
         if depth == u32::MAX {
             return Decision::Undecided(if only && inside {
@@ -307,6 +334,44 @@ impl Contraction {
             });
         }
         Decision::Split(bx.widest())
+    }
+
+    /// The mean-value rule of `ellipsoid-invariance` on a leaf Y (states X = c + T·Y, J ⊇ Df(X)):
+    /// with ỹ the midpoint of Y and X̃ = c + T·ỹ certainly in the domain, every image of X ∩ D
+    /// has coordinates in Lᵀ(f(X̃) − c) + (Lᵀ J T)(Y − ỹ), whose squared norm is ≤ r².
+    fn maps_into(
+        &self,
+        d: &Data,
+        y: &[I],
+        tile: &Boxd,
+        gain: Option<&[Vec<f64>]>,
+        j: &IMat,
+    ) -> bool {
+        let c = self.center(tile);
+        let ym: Vec<I> = y.iter().map(|v| pt(v.mid())).collect();
+        let xm = d.states(&c, &ym);
+        let xb = Boxd::new(&xm.iter().map(|v| (v.inf(), v.sup())).collect::<Vec<_>>());
+        let vals = self.place.eval(&xb, tile, gain, false);
+        let b = &self.place.ctx.branches[self.branch];
+        if !self.place.ctx.domain.iter().all(|k| holds(&vals, k)) {
+            return false;
+        }
+        let fz: Vec<I> = b
+            .image
+            .iter()
+            .zip(&c)
+            .map(|(s, ci)| vals[*s as usize] - *ci)
+            .collect();
+        let m = linalg::mul(&d.lt, &linalg::mul(j, &d.t));
+        let dy: Vec<I> = y.iter().zip(&ym).map(|(a, b)| *a - *b).collect();
+        let image: Vec<I> = d
+            .coordinates(&fz)
+            .iter()
+            .zip(&m)
+            .map(|(a, row)| row.iter().zip(&dy).fold(*a, |s, (mk, dk)| s + *mk * *dk))
+            .collect();
+        let r2 = pt(d.radius) * pt(d.radius);
+        image.iter().fold(pt(0.0), |s, v| s + v.sqr()).sup() <= r2.inf()
     }
 
     /// The cover of the ellipsoid, in its coordinates.
@@ -332,9 +397,10 @@ impl Contraction {
     /// Chooses the shape at the tile's centre (floating point: only a choice): P, its factor
     /// L, and λ₀ = ‖J‖_P there. Without `widest`, P from `linalg::contracting_shape`; with it,
     /// P solves (J/μ)ᵀP(J/μ) − P = −diag(q), μ = (ρ(J) + 1)/2, with the weights q found by a
-    /// coordinate search (a factor 4 on each weight in turn, while the gain is > 5 %, from qᵢ = 1/(1 + |cᵢ|)²) that
-    /// maximizes the half-width along that variable proved by a quick search (covers of at
-    /// most 512 boxes).
+    /// coordinate search (a factor 4 on each weight in turn, while the gain is > 5 %, from
+    /// qᵢ = 1/(1 + |cᵢ|)²) that maximizes the half-width along that variable: for `contraction`
+    /// the one a quick search proves (covers of at most 512 boxes), for `ellipsoid-invariance`
+    /// the sampled one (`sampled_radius`; its proof reaches close to it).
     pub fn shape(&self, tile: &Boxd, gain: Option<&[Vec<f64>]>) -> Option<(Vec<Vec<f64>>, f64)> {
         let mid = tile_mid(tile);
         let pb = Boxd::new(&mid.iter().map(|&v| (v, v)).collect::<Vec<_>>());
@@ -364,15 +430,14 @@ impl Contraction {
             if !(lam0 < 1.0) {
                 return None;
             }
-            let proved = self.search_with(
-                &l,
-                Self::lambda(lam0, 0),
-                tile,
-                gain,
-                quick,
-                Radius::Largest,
-            );
-            let h = proved.map_or(0.0, |(d, _)| d.half_widths()[w].inf());
+            let lambda = Self::lambda(lam0, 0);
+            let r = if self.contracts {
+                self.search_with(&l, lambda, tile, gain, quick, Radius::Largest)
+                    .map_or(0.0, |(d, _)| d.radius)
+            } else {
+                self.sampled_radius(&l, lambda, tile, gain).unwrap_or(0.0)
+            };
+            let h = Data::new(l.clone(), r, lambda).half_widths()[w].inf();
             Some((l, lam0, h))
         };
         let mut q: Vec<f64> = c.iter().map(|x| 1.0 / (1.0 + x.mag()).powi(2)).collect();
@@ -393,6 +458,71 @@ impl Contraction {
         Some((best.0, best.1))
     }
 
+    /// The largest radius (within 5 %) at which every sample point r·u of the ellipsoid's
+    /// boundary — ±r along the axes of its coordinates and 64 fixed quasi-random directions — is
+    /// a leaf of the cover's rule on its own (floating-point quality of a choice; nothing is
+    /// proved).
+    fn sampled_radius(
+        &self,
+        l: &[Vec<f64>],
+        lambda: f64,
+        tile: &Boxd,
+        gain: Option<&[Vec<f64>]>,
+    ) -> Option<f64> {
+        let n = self.n;
+        let mut dirs: Vec<Vec<f64>> = (0..2 * n)
+            .map(|i| {
+                let sign = if i < n { 1.0 } else { -1.0 };
+                (0..n)
+                    .map(|k| if i % n == k { sign } else { 0.0 })
+                    .collect()
+            })
+            .collect();
+        // The additive recurrence of the golden ratio (deterministic directions).
+        let mut seed = 0.5f64;
+        for _ in 0..64 {
+            let u: Vec<f64> = (0..n)
+                .map(|_| {
+                    seed = (seed + 0.618_033_988_749_894_8).fract();
+                    2.0 * seed - 1.0
+                })
+                .collect();
+            let norm = u.iter().map(|x| x * x).sum::<f64>().sqrt();
+            dirs.push(u.iter().map(|x| x / norm).collect());
+        }
+        let ok = |r: f64| {
+            let d = Data::new(l.to_vec(), r, lambda);
+            dirs.iter().all(|u| {
+                let y: Vec<(f64, f64)> = u.iter().map(|x| (r * x, r * x)).collect();
+                matches!(
+                    self.decide(&d, &Boxd::new(&y), u32::MAX - 1, tile, gain),
+                    Decision::Leaf(_)
+                )
+            })
+        };
+        let mut lo = self.first_radius(l, tile)?;
+        if !ok(lo) {
+            return None;
+        }
+        let mut hi = 2.0 * lo;
+        while ok(hi) {
+            lo = hi;
+            hi *= 2.0;
+            if hi > 1e300 {
+                return None;
+            }
+        }
+        while hi > 1.05 * lo {
+            let m = (lo * hi).sqrt();
+            if ok(m) {
+                lo = m;
+            } else {
+                hi = m;
+            }
+        }
+        Some(lo)
+    }
+
     /// The contraction factor tried first (k = 0) and second: 90 % and 97 % of the way from λ₀
     /// to 1.
     fn lambda(lam0: f64, k: usize) -> f64 {
@@ -409,7 +539,9 @@ impl Contraction {
         radius: Radius,
     ) -> Option<(Data, CoverRecord)> {
         let (p, lam0) = self.shape(tile, gain)?;
-        (0..2).find_map(|k| self.search_with(&p, Self::lambda(lam0, k), tile, gain, budget, radius))
+        let tries = if self.contracts { 2 } else { 1 };
+        (0..tries)
+            .find_map(|k| self.search_with(&p, Self::lambda(lam0, k), tile, gain, budget, radius))
     }
 
     fn search_with(
@@ -422,13 +554,13 @@ impl Contraction {
         radius: Radius,
     ) -> Option<(Data, CoverRecord)> {
         let trial = Self::trial(budget);
-        // An attempt may use 8 times the leaves of the last proved cover (at least 256): a
-        // failing one is cut short long before the trial budget.
+        // An attempt may use 2ⁿ⁺² times the leaves of the last proved cover (at least 256; a
+        // radius twice as large needs up to 2ⁿ times the boxes of the same size): a failing one
+        // is cut short long before the trial budget.
+        let grown = 4u64 << self.n.min(16);
         let attempt = |r: f64, last: Option<&(Data, CoverRecord)>| -> Option<(Data, CoverRecord)> {
             let d = Data::new(p.to_vec(), r, lambda);
-            let used = last.map_or(trial.max_leaves.min(1500), |(_, c)| {
-                8 * c.tree.leaves.len() as u64
-            });
+            let used = last.map_or(FIRST_ATTEMPT, |(_, c)| grown * c.tree.leaves.len() as u64);
             let limit = Budget {
                 max_leaves: trial.max_leaves.min(used.max(256)),
                 ..trial
@@ -436,16 +568,16 @@ impl Contraction {
             let c = self.cover(&d, tile, gain, limit);
             c.tree.proved().then_some((d, c))
         };
-        // Grow by GROWTH until a cover fails, then bisect geometrically: the radius found is
-        // within a factor GROWTH^(1/64) (3 %) of the largest the covers prove.
-        const GROWTH: f64 = 8.0;
+        // Double until a cover fails, then bisect geometrically four times: the radius found is
+        // within a factor 2^(1/16) (4.4 %) of the largest the covers prove.
+        const GROWTH: f64 = 2.0;
         let mut r = self.first_radius(p, tile)?;
         if radius == Radius::First {
             return attempt(r, None);
         }
         let mut best = None;
         let mut fail = None;
-        for _ in 0..30 {
+        for _ in 0..80 {
             match attempt(r, best.as_ref()) {
                 Some(ok) => {
                     best = Some(ok);
@@ -458,7 +590,7 @@ impl Contraction {
             }
         }
         let (mut lo, mut hi) = (best.as_ref()?.0.radius, fail?);
-        for _ in 0..6 {
+        for _ in 0..4 {
             let m = (lo * hi).sqrt();
             match attempt(m, best.as_ref()) {
                 Some(ok) => {
@@ -471,11 +603,12 @@ impl Contraction {
         best
     }
 
-    /// The budget of one attempted cover: failing attempts are cut short.
+    /// The budget of one attempted cover: a quarter of `--max-boxes` (at least the first
+    /// attempt's), depth at most 40.
     fn trial(budget: Budget) -> Budget {
         Budget {
             max_depth: budget.max_depth.min(40),
-            max_leaves: budget.max_leaves.min(1 << 16),
+            max_leaves: (budget.max_leaves / 4).max(FIRST_ATTEMPT.min(budget.max_leaves)),
         }
     }
 
@@ -563,7 +696,7 @@ impl TileProver for Prover {
         };
         match self.c.search(tile, gain, budget, Radius::Largest) {
             Some((d, cover)) if self.c.tile_ok(&d, tile, gain) => {
-                let mut data = d.to_json();
+                let mut data = d.to_json(self.c.contracts);
                 data["half_widths"] = json!(self.c.half_widths(&d, tile, gain));
                 data["gain"] = json!(gain);
                 TileOutcome::from_covers(vec![cover], Some(data))

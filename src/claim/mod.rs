@@ -105,7 +105,8 @@ pub enum Spec {
         /// Where the set is covered.
         places: Vec<Place>,
     },
-    /// A contracting Lyapunov ellipsoid around a fixed point.
+    /// A Lyapunov ellipsoid around a fixed point that f maps into itself, contracting it (kind
+    /// `contraction`) or not necessarily (kind `ellipsoid-invariance`).
     Contraction {
         /// The fixed point.
         center: Vec<Expr>,
@@ -118,6 +119,9 @@ pub enum Spec {
         /// The state variable along which the prover makes the ellipsoid widest (a choice of
         /// shape, not part of the statement).
         widest: Option<usize>,
+        /// Kind `contraction` (f contracts the ellipsoid) rather than `ellipsoid-invariance`
+        /// (f maps it into itself).
+        contracts: bool,
     },
     /// Every orbit from a set enters a contraction claim's ellipsoid.
     Attraction {
@@ -352,7 +356,7 @@ impl Spec {
                     places: places(model),
                 })
             }
-            "contraction" => {
+            kind @ ("contraction" | "ellipsoid-invariance") => {
                 only(
                     t,
                     &key,
@@ -392,6 +396,7 @@ impl Spec {
                     },
                     control: control(t, &key, model)?,
                     widest,
+                    contracts: kind == "contraction",
                 })
             }
             "attraction" => {
@@ -554,7 +559,10 @@ impl Spec {
         match self {
             Spec::Decrease { .. } => "decrease",
             Spec::Invariance { .. } => "invariance",
-            Spec::Contraction { .. } => "contraction",
+            Spec::Contraction {
+                contracts: true, ..
+            } => "contraction",
+            Spec::Contraction { .. } => "ellipsoid-invariance",
             Spec::Attraction { .. } => "attraction",
             Spec::FixedPoint(_) => "fixed-point",
             Spec::Stable { .. } => "stable",
@@ -669,10 +677,15 @@ impl Claim {
                 format!("{all} and every state x of the set {set}: {v}(f(x)) - {v}(x) <= {bound}, and {bound} < 0")
             }
             Spec::Invariance { set, .. } => format!("{all}: f maps the set {set} into itself"),
-            Spec::Contraction { center, branch, inside, .. } => format!(
-                "{all}: the ellipsoid {{x : |Lᵀ(x - c)|_2 <= r}} around the fixed point c = ({}) lies in {} and in branch {branch}, f maps it into itself, and |f(x) - f(y)|_P <= λ |x - y|_P on it, with P = LLᵀ and λ < 1",
+            Spec::Contraction { center, branch, inside, contracts, .. } => format!(
+                "{all}: the ellipsoid {{x : |Lᵀ(x - c)|_2 <= r}} around the fixed point c = ({}) lies in {} and in branch {branch}, {}",
                 infix_list(center),
-                inside.as_ref().map_or("the domain".to_string(), |s| format!("the set {s}"))
+                inside.as_ref().map_or("the domain".to_string(), |s| format!("the set {s}")),
+                if *contracts {
+                    "f maps it into itself, and |f(x) - f(y)|_P <= λ |x - y|_P on it, with P = LLᵀ and λ < 1"
+                } else {
+                    "and f maps it into itself"
+                }
             ),
             Spec::Attraction { set, into, .. } => {
                 format!("{all}: every orbit of f from the set {set} enters the contracting ellipsoid of claim {into} within N returns")

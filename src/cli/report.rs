@@ -120,7 +120,7 @@ pub fn figures(model: &Model, r: &ClaimResult) -> (Vec<String>, Value) {
                 j.insert("loss_at_least".into(), json!(display::lower(-sup)));
             }
         }
-        "contraction" | "attraction" => {
+        "contraction" | "ellipsoid-invariance" | "attraction" => {
             let lam = data
                 .iter()
                 .filter_map(|d| num(d, "lambda"))
@@ -209,7 +209,7 @@ fn half_widths(
         })
         .collect();
     text.push(format!(
-        "half-widths of the ellipsoid: {}",
+        "half-widths of the ellipsoid on the axes through its centre: {}",
         shown.join(", ")
     ));
     let obj = |v: &[f64]| -> Value {
