@@ -445,6 +445,29 @@ fn a_bound_refutation_is_accepted_by_the_checker() {
     assert_valid(&only_certificate(dir.path()), &["refuted"]);
 }
 
+/// A bound false on a whole range (the loss is at most 0.56 there, not 0.8) is refuted tile by
+/// tile with witnesses, and refuted tiles refuted at both ends are not split to the minimum
+/// width (issue 9, finding 7: such runs did not finish).
+#[test]
+fn a_bound_false_on_a_wide_range_is_refuted_without_endless_splitting() {
+    let dir = tempdir();
+    let j = verify_json(
+        dir.path(),
+        &[
+            "--alpha-range",
+            "0.3,0.4",
+            "--claims",
+            "energy-loss",
+            "--energy-loss-bound=-0.8",
+        ],
+        1,
+    );
+    assert_eq!(j["claims"][0]["status"], "refuted", "{j}");
+    let tiles = j["claims"][0]["tiles"].as_u64().unwrap();
+    assert!(tiles < 200, "{tiles} tiles");
+    assert_valid(&only_certificate(dir.path()), &["refuted"]);
+}
+
 #[test]
 fn attraction_alone_certificate_is_valid() {
     let dir = tempdir();

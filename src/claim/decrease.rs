@@ -271,10 +271,15 @@ impl Prover {
         {
             return Decision::Leaf(leaf::PEAK);
         }
-        if depth == u32::MAX {
+        // Where V' − V > B on the whole box, its centre is tried as a witness at once (a
+        // witness is proved at its point either way).
+        let violated = valid && !change.is_empty() && change.inf() > b.sup();
+        if depth == u32::MAX || violated {
             if let Some(w) = self.witness(k, bx, tile) {
                 return Decision::Refuted(w);
             }
+        }
+        if depth == u32::MAX {
             return Decision::Undecided(format!(
                 "V' - V <= bound not proved: V' - V in [{:.6e}, {:.6e}], bound in [{:.6e}, {:.6e}]",
                 change.inf(),
@@ -288,10 +293,15 @@ impl Prover {
 
     /// A point of the box in S at which V' − V > B provably (no narrowing).
     fn witness(&self, k: usize, bx: &Boxd, tile: &Boxd) -> Option<serde_json::Value> {
+        let (x, p) = (bx.centre(), tile_mid(tile));
+        self.refutes(k, &x, &p)
+            .then(|| json!({"point": x, "parameters": p}))
+    }
+
+    /// Whether the point x of place k refutes the claim at the parameters p.
+    fn refutes(&self, k: usize, x: &[f64], p: &[f64]) -> bool {
         let pe = &self.places[k];
-        let x = bx.centre();
-        let p = tile_mid(tile);
-        let vals = pe.eval_point(&x, &p, None);
+        let vals = pe.eval_point(x, p, None);
         let inside = pe.in_set(&vals);
         let branch = &pe.ctx.branches[0];
         let guard = match pe.ctx.place {
@@ -303,13 +313,12 @@ impl Prover {
             &Boxd::new(&p.iter().map(|&v| (v, v)).collect::<Vec<_>>()).sides(),
             &[],
         )[self.bound.1 as usize];
-        (inside
+        inside
             && guard
             && pe.valid(&vals, branch)
             && !change.is_empty()
             && !b.is_empty()
-            && change.inf() > b.sup())
-        .then(|| json!({"point": x, "parameters": p}))
+            && change.inf() > b.sup()
     }
 }
 
@@ -352,8 +361,28 @@ impl TileProver for Prover {
                     ranks: None,
                 }
             })
-            .collect();
-        TileOutcome::from_covers(covers, None)
+            .collect::<Vec<CoverRecord>>();
+        // A choice of effort, not a proof: a refuted tile is split (to find where the claim
+        // holds) unless one of its witness points also refutes it at both ends of the tile,
+        // where the tile is taken to be false throughout (a claim false on a wide range would
+        // otherwise be split to the minimum tile width everywhere).
+        let both_ends = covers.iter().enumerate().any(|(k, c)| {
+            c.tree
+                .open
+                .iter()
+                .filter_map(|o| o.witness.as_ref())
+                .any(|w| {
+                    let x: Vec<f64> = w["point"].as_array().map_or(Vec::new(), |a| {
+                        a.iter().filter_map(|v| v.as_f64()).collect()
+                    });
+                    self.refutes(k, &x, &tile.lo) && self.refutes(k, &x, &tile.hi)
+                })
+        });
+        let mut o = TileOutcome::from_covers(covers, None);
+        if both_ends {
+            o.split_may_help = false;
+        }
+        o
     }
 }
 

@@ -239,7 +239,8 @@ enum Node {
 
 /// Builds the tree of `root` under `decide` (module doc). When a level would exceed the
 /// budget, its boxes are asked for a final decision; a box that still wants a split becomes an
-/// undecided leaf naming the limit.
+/// undecided leaf naming the limit. Once a level has a refuted leaf, the claim is refuted on
+/// the tile: the boxes still to be split become undecided leaves without further work.
 pub fn build(decide: &dyn Decide, root: Boxd, budget: Budget) -> Tree {
     use rayon::prelude::*;
     let max_depth = budget.max_depth.min(200);
@@ -249,7 +250,18 @@ pub fn build(decide: &dyn Decide, root: Boxd, budget: Budget) -> Tree {
     let mut leaves_so_far: u64 = 0;
     let mut examined = 0u64;
     let mut depth = 0u32;
+    let mut refuted = false;
     while !current.is_empty() {
+        if refuted {
+            let n = current.len() as u32;
+            levels.push((0..n).map(|_| Node::Leaf(leaf::UNDECIDED)).collect());
+            open_by_level.push(
+                (0..n)
+                    .map(|i| (i, "not examined: the tile is refuted".to_string(), None))
+                    .collect(),
+            );
+            break;
+        }
         let decisions: Vec<Decision> = current
             .par_iter()
             .map(|b| decide.decide(b, depth))
@@ -295,6 +307,7 @@ pub fn build(decide: &dyn Decide, root: Boxd, budget: Budget) -> Tree {
                 }
                 Decision::Refuted(w) => {
                     opens.push((i as u32, "refuted".into(), Some(w)));
+                    refuted = true;
                     Node::Leaf(leaf::REFUTED)
                 }
                 Decision::Split(dim) => match (limit, b.split(dim)) {
@@ -351,8 +364,9 @@ fn encode(
             Node::Leaf(c) => {
                 tree.code.push(*c as char);
                 tree.max_depth = tree.max_depth.max(level as u32);
-                if let Some((_, reason, witness)) = opens[level].iter().find(|(i, ..)| *i == index)
-                {
+                // Each level's open leaves are in index order.
+                let found = opens[level].binary_search_by_key(&index, |o| o.0).ok();
+                if let Some((_, reason, witness)) = found.map(|k| &opens[level][k]) {
                     tree.open.push(OpenLeaf {
                         path: path.clone(),
                         bx: bx.clone(),
