@@ -34,12 +34,18 @@ pub fn font() -> bool {
 /// The colour and meaning of a leaf letter.
 pub fn legend(letter: u8) -> (RGBColor, &'static str) {
     match letter {
-        b'o' => (RGBColor(235, 235, 235), "o: outside the claim's set"),
+        b'o' => (
+            RGBColor(235, 235, 235),
+            "o: outside the claim's set (or ellipsoid)",
+        ),
         b'b' => (RGBColor(120, 200, 120), "b: proved by interval bounds"),
         b'm' => (RGBColor(60, 170, 160), "m: proved by the peak rule"),
         b'k' => (RGBColor(90, 140, 230), "k: inside the target ellipsoid"),
         b'a' => (RGBColor(150, 190, 240), "a: ranked (enters the target)"),
-        b'c' => (RGBColor(170, 120, 220), "c: contraction"),
+        b'c' => (
+            RGBColor(170, 120, 220),
+            "c: proved (contracted, or mapped into the ellipsoid)",
+        ),
         b'x' => (RGBColor(250, 160, 40), "x: undecided"),
         b'r' => (
             RGBColor(220, 40, 40),
@@ -96,6 +102,44 @@ fn outline(state_map: &dyn Fn(&[f64]) -> Option<[f64; 2]>, b: &Boxd, far: f64) -
         pts = vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1)];
     }
     pts
+}
+
+/// The map y ↦ c + L⁻ᵀy from an ellipsoid cover's coordinates to states, with the claim's centre
+/// at the parameters `p` and the tile's L.
+fn ellipsoid_states(
+    model: &Model,
+    claim: &Value,
+    record: &Value,
+    p: &[f64],
+) -> Result<impl Fn(&[f64]) -> Vec<f64>, String> {
+    let centre: Vec<crate::model::expr::Expr> = claim["spec"]["center"]
+        .as_array()
+        .map(|a| a.iter().map(crate::model::canonical::read_expr).collect())
+        .unwrap_or_else(|| Err("an ellipsoid cover without a centre in its claim's spec".into()))?;
+    let (prog, slots) =
+        compile_function(model, &model.parameter_names(), &[], &centre).map_err(|e| e.0)?;
+    let vals = prog.eval(p, &[]);
+    let c: Vec<f64> = slots.iter().map(|s| vals[*s as usize]).collect();
+    let l: Vec<Vec<f64>> = record["data"]["L"]
+        .as_array()
+        .map(|rows| {
+            rows.iter()
+                .map(|r| {
+                    r.as_array()
+                        .map_or(Vec::new(), |r| r.iter().map(num).collect())
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    let lt: Vec<Vec<f64>> = (0..l.len())
+        .map(|i| l.iter().map(|r| r[i]).collect())
+        .collect();
+    let t = crate::linalg::inverse(&lt).ok_or("the tile's L is singular")?;
+    Ok(move |y: &[f64]| {
+        (0..c.len())
+            .map(|i| c[i] + t[i].iter().zip(y).map(|(a, b)| a * b).sum::<f64>())
+            .collect()
+    })
 }
 
 /// What a picture shows.
@@ -227,6 +271,29 @@ pub fn draw(
     let mut shapes: Vec<(Vec<(f64, f64)>, u8)> = Vec::new();
     for cover in record["covers"].as_array().ok_or("no covers")? {
         let place_name = cover["place"].as_str().unwrap_or("state");
+        let croot = boxd(&cover["root"]);
+        if place_name == "ellipsoid" {
+            // The ellipsoid's coordinates y = Lᵀ(x − c): drawn as the states c + L⁻ᵀy at the
+            // tile's middle (floating point; the picture is informative). An attraction
+            // claim's target ellipsoid (its centre is the `into` claim's) is not drawn.
+            if claim["spec"]["center"].is_null() {
+                continue;
+            }
+            let to_state = ellipsoid_states(model, claim, record, &mid)?;
+            let map = |y: &[f64]| {
+                let x = to_state(y);
+                Some([x[axes.0], x[axes.1]])
+            };
+            for (b, letter) in decode(&croot, cover["tree"].as_str().unwrap_or(""))
+                .ok_or("a cover's tree does not parse")?
+            {
+                let poly = outline(&map, &b, far);
+                if poly.len() >= 3 {
+                    shapes.push((poly, letter));
+                }
+            }
+            continue;
+        }
         let place = match model.charts.iter().position(|c| c.name == place_name) {
             Some(k) => Place::Chart(k),
             None => Place::State,
@@ -257,7 +324,6 @@ pub fn draw(
                 Place::Chart(_) => map(y),
             }
         };
-        let croot = boxd(&cover["root"]);
         for (b, letter) in decode(&croot, cover["tree"].as_str().unwrap_or(""))
             .ok_or("a cover's tree does not parse")?
         {
