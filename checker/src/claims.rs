@@ -199,11 +199,11 @@ impl<'m> Contr<'m> {
         let set = self.inside.map_or("the domain".into(), |k| format!("the set {}", m.sets[k].name));
         let (c, b) = (c.join(", "), &m.branches[self.branch].name);
         let what = if self.contracts {
-            "f maps it into itself, and |f(x) - f(y)|_P <= λ |x - y|_P on it, with P = LLᵀ and λ < 1"
+            "f maps K into itself, and |f(x) - f(y)|_P <= λ |x - y|_P on K, with P = LLᵀ and λ < 1"
         } else {
-            "and f maps it into itself"
+            "and f maps K into itself"
         };
-        format!("{ANY}: the ellipsoid {{x : |Lᵀ(x - c)|_2 <= r}} around the fixed point c = ({c}) lies in {set} and in branch {b}, {what}")
+        format!("{ANY}: the part K in the domain of the ellipsoid {{x : |Lᵀ(x - c)|_2 <= r}} around the fixed point c = ({c}) lies in {set} and in branch {b}, {what}")
     }
     /// The center is a fixed point of the branch; every domain constraint is affine in the state.
     fn identities(&self, m: &Model) -> R<Vec<String>> {

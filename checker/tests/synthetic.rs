@@ -52,7 +52,7 @@ fn ell(returns: Option<i64>) -> Value {
     d
 }
 
-const CONTRACTION: &str = "for every parameter value in a certified tile: the ellipsoid {x : |Lᵀ(x - c)|_2 <= r} around the fixed point c = (0) lies in the set S and in branch only, f maps it into itself, and |f(x) - f(y)|_P <= λ |x - y|_P on it, with P = LLᵀ and λ < 1";
+const CONTRACTION: &str = "for every parameter value in a certified tile: the part K in the domain of the ellipsoid {x : |Lᵀ(x - c)|_2 <= r} around the fixed point c = (0) lies in the set S and in branch only, f maps K into itself, and |f(x) - f(y)|_P <= λ |x - y|_P on K, with P = LLᵀ and λ < 1";
 
 fn claims() -> Vec<Value> {
     let all = json!([["-inf", "inf"]]);
@@ -548,8 +548,8 @@ fn an_invariant_ellipsoid_without_a_factor() {
     inv["name"] = json!("ellipse");
     inv["kind"] = json!("ellipsoid-invariance");
     inv["statement"] = json!(CONTRACTION.replace(
-        "f maps it into itself, and |f(x) - f(y)|_P <= λ |x - y|_P on it, with P = LLᵀ and λ < 1",
-        "and f maps it into itself"
+        "f maps K into itself, and |f(x) - f(y)|_P <= λ |x - y|_P on K, with P = LLᵀ and λ < 1",
+        "and f maps K into itself"
     ));
     inv["tiles"]["records"][0]["data"] = json!({"L": [[1]], "radius": 0.5, "gain": null});
     let cert = |c: Value| {

@@ -678,13 +678,13 @@ impl Claim {
             }
             Spec::Invariance { set, .. } => format!("{all}: f maps the set {set} into itself"),
             Spec::Contraction { center, branch, inside, contracts, .. } => format!(
-                "{all}: the ellipsoid {{x : |Lᵀ(x - c)|_2 <= r}} around the fixed point c = ({}) lies in {} and in branch {branch}, {}",
+                "{all}: the part K in the domain of the ellipsoid {{x : |Lᵀ(x - c)|_2 <= r}} around the fixed point c = ({}) lies in {} and in branch {branch}, {}",
                 infix_list(center),
                 inside.as_ref().map_or("the domain".to_string(), |s| format!("the set {s}")),
                 if *contracts {
-                    "f maps it into itself, and |f(x) - f(y)|_P <= λ |x - y|_P on it, with P = LLᵀ and λ < 1"
+                    "f maps K into itself, and |f(x) - f(y)|_P <= λ |x - y|_P on K, with P = LLᵀ and λ < 1"
                 } else {
-                    "and f maps it into itself"
+                    "and f maps K into itself"
                 }
             ),
             Spec::Attraction { set, into, .. } => {
