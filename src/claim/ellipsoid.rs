@@ -138,9 +138,14 @@ impl Data {
     }
 }
 
+/// ‖y‖₂², enclosed.
+fn norm2(y: &[I]) -> I {
+    y.iter().fold(pt(0.0), |s, v| s + v.sqr())
+}
+
 /// V = ‖Lᵀz‖² for z = x − c: E = {V ≤ r²}.
 pub fn quadratic(d: &Data, z: &[I]) -> I {
-    d.coordinates(z).iter().fold(pt(0.0), |s, y| s + y.sqr())
+    norm2(&d.coordinates(z))
 }
 
 /// A compiled contraction: the branch's place, the centre as a function of the parameters.
@@ -269,10 +274,11 @@ impl Contraction {
             .collect()
     }
 
-    /// Decides one box of the contraction cover.
+    /// Decides one box of the contraction cover; `c` is the centre over the tile.
     pub fn decide(
         &self,
         d: &Data,
+        c: &[I],
         bx: &Boxd,
         depth: u32,
         tile: &Boxd,
@@ -280,10 +286,10 @@ impl Contraction {
     ) -> Decision {
         let r2 = pt(d.radius) * pt(d.radius);
         let y = bx.sides();
-        if y.iter().fold(pt(0.0), |s, v| s + v.sqr()).inf() > r2.sup() {
+        if norm2(&y).inf() > r2.sup() {
             return Decision::Leaf(leaf::OUTSIDE);
         }
-        let x = d.states(&self.center(tile), &y);
+        let x = d.states(c, &y);
         if x.iter()
             .any(|v| v.is_empty() || !v.inf().is_finite() || !v.sup().is_finite())
         {
@@ -320,15 +326,17 @@ impl Contraction {
             let ok = if self.contracts {
                 d.contracts(&j)
             } else {
-                self.maps_into(d, &y, tile, gain, &j)
+                self.image_in_ellipsoid(d, c, &y, tile, gain, &j)
             };
             if ok {
                 return Decision::Leaf(leaf::CONTRACT);
             }
         }
         if depth == u32::MAX {
-            return Decision::Undecided(if only && inside {
+            return Decision::Undecided(if only && inside && self.contracts {
                 "‖Df‖_P < λ not proved on the box".into()
+            } else if only && inside {
+                "the image is not proved inside the ellipsoid on the box (mean-value form)".into()
             } else {
                 "the box is not proved inside the set and the branch".into()
             });
@@ -339,17 +347,17 @@ impl Contraction {
     /// The mean-value rule of `ellipsoid-invariance` on a leaf Y (states X = c + T·Y, J ⊇ Df(X)):
     /// with ỹ the midpoint of Y and X̃ = c + T·ỹ certainly in the domain, every image of X ∩ D
     /// has coordinates in Lᵀ(f(X̃) − c) + (Lᵀ J T)(Y − ỹ), whose squared norm is ≤ r².
-    fn maps_into(
+    fn image_in_ellipsoid(
         &self,
         d: &Data,
+        c: &[I],
         y: &[I],
         tile: &Boxd,
         gain: Option<&[Vec<f64>]>,
         j: &IMat,
     ) -> bool {
-        let c = self.center(tile);
         let ym: Vec<I> = y.iter().map(|v| pt(v.mid())).collect();
-        let xm = d.states(&c, &ym);
+        let xm = d.states(c, &ym);
         let xb = Boxd::new(&xm.iter().map(|v| (v.inf(), v.sup())).collect::<Vec<_>>());
         let vals = self.place.eval(&xb, tile, gain, false);
         let b = &self.place.ctx.branches[self.branch];
@@ -359,7 +367,7 @@ impl Contraction {
         let fz: Vec<I> = b
             .image
             .iter()
-            .zip(&c)
+            .zip(c)
             .map(|(s, ci)| vals[*s as usize] - *ci)
             .collect();
         let m = linalg::mul(&d.lt, &linalg::mul(j, &d.t));
@@ -371,7 +379,7 @@ impl Contraction {
             .map(|(a, row)| row.iter().zip(&dy).fold(*a, |s, (mk, dk)| s + *mk * *dk))
             .collect();
         let r2 = pt(d.radius) * pt(d.radius);
-        image.iter().fold(pt(0.0), |s, v| s + v.sqr()).sup() <= r2.inf()
+        norm2(&image).sup() <= r2.inf()
     }
 
     /// The cover of the ellipsoid, in its coordinates.
@@ -382,8 +390,9 @@ impl Contraction {
         gain: Option<&[Vec<f64>]>,
         budget: Budget,
     ) -> CoverRecord {
+        let c = self.center(tile);
         let tree = build(
-            &|bx: &Boxd, depth: u32| self.decide(d, bx, depth, tile, gain),
+            &|bx: &Boxd, depth: u32| self.decide(d, &c, bx, depth, tile, gain),
             self.root(d),
             budget,
         );
@@ -490,12 +499,13 @@ impl Contraction {
             let norm = u.iter().map(|x| x * x).sum::<f64>().sqrt();
             dirs.push(u.iter().map(|x| x / norm).collect());
         }
+        let c = self.center(tile);
         let ok = |r: f64| {
             let d = Data::new(l.to_vec(), r, lambda);
             dirs.iter().all(|u| {
                 let y: Vec<(f64, f64)> = u.iter().map(|x| (r * x, r * x)).collect();
                 matches!(
-                    self.decide(&d, &Boxd::new(&y), u32::MAX - 1, tile, gain),
+                    self.decide(&d, &c, &Boxd::new(&y), u32::MAX - 1, tile, gain),
                     Decision::Leaf(_)
                 )
             })
@@ -707,7 +717,8 @@ impl TileProver for Prover {
             ),
             _ => TileOutcome::undecided(
                 format!(
-                    "no contracting ellipsoid found: {}",
+                    "no {} ellipsoid found: {}",
+                    if self.c.contracts { "contracting" } else { "invariant" },
                     self.c.why_not(tile, gain, budget)
                 ),
                 true,
@@ -762,7 +773,7 @@ mod tests {
         // β ∈ [0, 0.04], v ∈ [−2.7, 0.74]: E reaches 3.7 > E_c ≈ 1.04.
         let bx = Boxd::new(&[(-1.7, 0.04), (-2.7, 0.74)]);
         assert!(
-            !matches!(c.decide(&d, &bx, u32::MAX, &tile, None), Decision::Leaf(l) if l == leaf::CONTRACT)
+            !matches!(c.decide(&d, &c.center(&tile), &bx, u32::MAX, &tile, None), Decision::Leaf(l) if l == leaf::CONTRACT)
         );
     }
 }

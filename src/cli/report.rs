@@ -176,6 +176,8 @@ fn half_widths(
         return;
     };
     let n = model.state.len();
+    let pt =
+        |x: f64| crate::eval::scalar::I::try_from((x, x)).unwrap_or(crate::eval::scalar::I::EMPTY);
     let (mut least, mut pct) = (vec![f64::INFINITY; n], vec![f64::INFINITY; n]);
     for t in certified {
         let Some(h) = t.outcome.data.as_ref().and_then(|d| d.get("half_widths")) else {
@@ -185,9 +187,6 @@ fn half_widths(
         let centre = c.center(&t.bx);
         for i in 0..n {
             least[i] = least[i].min(h[i]);
-            let pt = |x: f64| {
-                crate::eval::scalar::I::try_from((x, x)).unwrap_or(crate::eval::scalar::I::EMPTY)
-            };
             let away = !centre[i].is_empty() && centre[i].abs().inf() > 0.0;
             let q = if away {
                 (pt(h[i]) * pt(100.0) / centre[i].abs()).inf()
