@@ -97,6 +97,7 @@ struct Ell {
     half: Option<Vec<f64>>,
     gain: Vec<Iv>,
     returns: Option<i64>,
+    fixed_point: Option<Box<RawValue>>,
 }
 
 #[derive(Deserialize)]
@@ -109,6 +110,7 @@ struct EllData {
     half_widths: Option<Vec<f64>>,
     gain: Option<Vec<Vec<f64>>>,
     returns: Option<i64>,
+    fixed_point: Option<Box<RawValue>>,
 }
 
 impl Ell {
@@ -136,7 +138,8 @@ impl Ell {
             gain.concat().iter().map(|x| Iv::point(*x)).collect(),
         );
         let t = inverse_transpose_lower(&l);
-        Ok(Ell { lt, t, r2, radius: d.radius, lambda: d.lambda, half: d.half_widths, gain, returns: d.returns })
+        let (half, returns, fixed_point) = (d.half_widths, d.returns, d.fixed_point);
+        Ok(Ell { lt, t, r2, radius: d.radius, lambda: d.lambda, half, gain, returns, fixed_point })
     }
     /// ‖y‖² − r² for ellipsoid coordinates y.
     fn ball(&self, y: &[Iv]) -> Iv {
@@ -154,23 +157,31 @@ impl Ell {
     }
 }
 
+/// Where an ellipsoid's centre is: exact expressions of the parameters, or the box of a
+/// Krawczyk fixed-point claim on the tile (re-proved there).
+enum Center<'m> {
+    Exact(Vec<Ex>, Pf),
+    Krawczyk(String, Box<Fixed<'m>>),
+}
+
 /// A contraction spec, compiled at the state space with the domain (its `nd` constraints) and
 /// then the set `inside` assumed, and the domain at the image.
 struct Contr<'m> {
     name: String,
     contracts: bool,
-    center: Vec<Ex>,
+    center: Center<'m>,
     branch: usize,
     inside: Option<usize>,
     closed: bool,
     site: Site<'m>,
-    cpf: Pf,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ContrSpec {
-    center: Vec<Ex>,
+    center: Option<Vec<Ex>>,
+    #[serde(rename = "fixed-point")]
+    fixed_point: Option<String>,
     branch: String,
     inside: Option<String>,
     #[serde(rename = "loop")]
@@ -185,33 +196,68 @@ pub enum Loop {
 }
 
 impl<'m> Contr<'m> {
-    fn read(m: &'m Model, name: &str, s: &RawValue, contracts: bool) -> R<Contr<'m>> {
+    fn read(m: &'m Model, name: &str, s: &RawValue, contracts: bool, all: &'m [json::Claim]) -> R<Contr<'m>> {
         let s: ContrSpec = json::read(s, "spec")?;
-        ensure!(s.center.len() == m.state.len(), "schema: center: one expression per state variable");
         let (branch, closed) = (m.branch(&s.branch).ok_or("unknown branch")?, s.lp == Loop::Closed);
+        let center = match (s.center, s.fixed_point) {
+            (Some(c), None) if c.len() == m.state.len() => {
+                let pf = Pf::new(m, &[], &c.iter().collect::<Vec<_>>())?;
+                Center::Exact(c, pf)
+            }
+            (None, Some(f)) => {
+                let t = all.iter().find(|c| c.name == f && c.kind == "fixed-point");
+                let fixed = Fixed::read(m, t.ok_or(format!("fixed-point: no fixed-point claim {f}"))?, all)?;
+                ensure!(
+                    fixed.centers(branch, closed),
+                    "fixed-point: claim {f} is not a Krawczyk fixed point of this branch and loop without shift"
+                );
+                Center::Krawczyk(f, Box::new(fixed))
+            }
+            _ => return Err("schema: center (one expression per state variable) or fixed-point".into()),
+        };
         let inside = s.inside.map(|i| m.set(&i).ok_or("unknown set")).transpose()?;
         let site = site(m, None, closed, inside.map_or(&[][..], |k| &m.sets[k].cons), &m.domain)?;
-        let cpf = Pf::new(m, &[], &s.center.iter().collect::<Vec<_>>())?;
-        Ok(Contr { name: name.into(), contracts, center: s.center, branch, inside, closed, site, cpf })
+        Ok(Contr { name: name.into(), contracts, center, branch, inside, closed, site })
+    }
+    /// The centre over the tile: the exact one, or the Krawczyk box of the tile data, re-proved.
+    fn center(&mut self, p: &Bx, e: &Ell) -> R<Vec<Iv>> {
+        match &mut self.center {
+            Center::Exact(_, pf) => Ok(pf.eval(&ivs(p))),
+            Center::Krawczyk(_, f) => {
+                let d = e.fixed_point.as_deref().ok_or("schema: fixed_point: the centre's Krawczyk data")?;
+                f.center_box(p, d).map_err(|e| format!("the centre's fixed point: {e}"))
+            }
+        }
     }
     fn statement(&self, m: &Model) -> String {
-        let c: Vec<String> = self.center.iter().map(|e| e.to_string()).collect();
         let set = self.inside.map_or("the domain".into(), |k| format!("the set {}", m.sets[k].name));
-        let (c, b) = (c.join(", "), &m.branches[self.branch].name);
+        let (c, b) = match &self.center {
+            Center::Exact(c, _) => {
+                let c: Vec<String> = c.iter().map(|e| e.to_string()).collect();
+                (format!("c = ({})", c.join(", ")), &m.branches[self.branch].name)
+            }
+            Center::Krawczyk(f, _) => {
+                (format!("c of claim {f} (the one in its box on the tile)"), &m.branches[self.branch].name)
+            }
+        };
         let what = if self.contracts {
             "f maps K into itself, and |f(x) - f(y)|_P <= λ |x - y|_P on K, with P = LLᵀ and λ < 1"
         } else {
             "and f maps K into itself"
         };
-        format!("{ANY}: the part K in the domain of the ellipsoid {{x : |Lᵀ(x - c)|_2 <= r}} around the fixed point c = ({c}) lies in {set} and in branch {b}, {what}")
+        format!("{ANY}: the part K in the domain of the ellipsoid {{x : |Lᵀ(x - c)|_2 <= r}} around the fixed point {c} lies in {set} and in branch {b}, {what}")
     }
-    /// The center is a fixed point of the branch; every domain constraint is affine in the state.
+    /// An exact center is a fixed point of the branch; every domain constraint is affine in the
+    /// state.
     fn identities(&self, m: &Model) -> R<Vec<String>> {
-        fixed_identity(m, self.branch, self.closed, &self.center, m.eq.as_ref().map_or(&[][..], |e| &e.input))?;
-        let mut out = vec![format!(
-            "claim {}: the center is a fixed point of branch {}",
-            self.name, m.branches[self.branch].name
-        )];
+        let mut out = Vec::new();
+        if let Center::Exact(c, _) = &self.center {
+            fixed_identity(m, self.branch, self.closed, c, m.eq.as_ref().map_or(&[][..], |e| &e.input))?;
+            out.push(format!(
+                "claim {}: the center is a fixed point of branch {}",
+                self.name, m.branches[self.branch].name
+            ));
+        }
         let names: Vec<&str> = m.state.iter().map(|v| v.name.as_str()).collect();
         for c in &m.domain {
             let (what, mut b) = (
@@ -230,8 +276,9 @@ impl<'m> Contr<'m> {
     /// branch certainly applies, the set and the domain at the image hold, and ‖Lᵀ J T‖₂ < λ).
     /// Each half-width hᵢ given has hᵢ‖Lᵢ‖ ≤ r (row i of L: the segment c + [−hᵢ, hᵢ]eᵢ lies in
     /// the ellipsoid) with the segment in the domain.
-    fn cover(&mut self, cov: &Cover, p: &Bx, e: &Ell, ext: &[Iv]) -> R<()> {
-        let (c, nd, s) = (self.cpf.eval(&ivs(p)), self.site.pl.b.m.domain.len(), &mut self.site);
+    fn cover(&mut self, cov: &Cover, p: &Bx, e: &Ell, ext: &[Iv]) -> R<Vec<Iv>> {
+        let c = self.center(p, e)?;
+        let (nd, s) = (self.site.pl.b.m.domain.len(), &mut self.site);
         ensure!(cov.root == vec![[-e.radius, e.radius]; c.len()], "the cover's root is not [-r, r]^n");
         s.pl.run(&c.iter().map(Iv::outer).collect::<Bx>(), p, ext);
         s.pl.holds(&s.pl.assumed[..nd], "the center in the domain")?;
@@ -301,7 +348,7 @@ impl<'m> Contr<'m> {
                 |err| format!("contraction cover, leaf at {}, box {}: {err}", pathname(&leaf.path), show(&leaf.bx));
             refine(&leaf.bx, REFINE, &mut rule).map_err(at)?;
         }
-        Ok(())
+        Ok(c)
     }
 }
 
@@ -404,7 +451,7 @@ pub fn read<'m>(m: &'m Model, j: &'m json::Claim, all: &'m [json::Claim]) -> R<C
         fig,
     };
     if kind == "contraction" || kind == "ellipsoid-invariance" {
-        c.kind = Kind::Contraction(Box::new(Contr::read(m, &c.name, &j.spec, kind == "contraction")?));
+        c.kind = Kind::Contraction(Box::new(Contr::read(m, &c.name, &j.spec, kind == "contraction", all)?));
         return Ok(c);
     } else if ["fixed-point", "stable", "controllability"].contains(&kind) {
         c.kind = Kind::Fixed(Box::new(Fixed::read(m, j, all)?));
@@ -430,7 +477,11 @@ pub fn read<'m>(m: &'m Model, j: &'m json::Claim, all: &'m [json::Claim]) -> R<C
                 i,
                 &t.ok_or(format!("into: the contraction claim {i} is not in this certificate"))?.spec,
                 true,
+                all,
             )?))
+            .filter(|c| matches!(c.center, Center::Exact(..)))
+            .map(Some)
+            .ok_or("into: an attraction's ellipsoid has an exact centre")?
         }
         None => None,
     };
@@ -671,10 +722,8 @@ impl<'m> Claim<'m> {
             }
         }
         let center = match (&mut self.kind, &ell) {
-            (Kind::Contraction(c), Some(e)) => return c.cover(&cv[0], p, e, &ext),
-            (Kind::Attraction { into, .. }, Some(e)) => {
-                into.cover(&cv[0], p, e, &ext).map(|_| into.cpf.eval(&ivs(p)))?
-            }
+            (Kind::Contraction(c), Some(e)) => return c.cover(&cv[0], p, e, &ext).map(|_| ()),
+            (Kind::Attraction { into, .. }, Some(e)) => into.cover(&cv[0], p, e, &ext)?,
             _ => Vec::new(),
         };
         let trees: Vec<(Option<usize>, &Bx, &Tree)> = cv[first..].iter().map(|c| (c.place, &c.root, &c.tree)).collect();
@@ -817,7 +866,9 @@ impl<'m> Claim<'m> {
             }
             (Refutation::Orbit { bx, mid, inverse }, Kind::Attraction { into, refute: Some(bs) }) => {
                 // A periodic orbit of the branches bs in the set and outside the ellipsoid.
-                let (e, c) = (ell.ok_or("an orbit refutation needs the tile data")?, into.cpf.eval(&ivs(p)));
+                let e = ell.ok_or("an orbit refutation needs the tile data")?;
+                let Center::Exact(_, cpf) = &into.center else { return Err("into: the centre is not exact".into()) };
+                let c = cpf.eval(&ivs(p));
                 let mut ok = |pl: &Place, x: &[Iv]| {
                     pl.holds(&pl.assumed, "orbit: the domain and set")?;
                     ensure!(e.v(x, &c).pos(true), "orbit: a box is not certainly outside the ellipsoid");

@@ -187,6 +187,22 @@ impl<'m> Fixed<'m> {
         }
     }
 
+    /// Whether the claim is a Krawczyk fixed point of branch b in the loop, without shift (so
+    /// its box holds a fixed point of f itself: an ellipsoid may be centred on it).
+    pub fn centers(&self, b: usize, closed: bool) -> bool {
+        let zero = |e: &Ex| matches!(e, Ex::Num(q) if *q == 0);
+        self.kind == "fixed-point"
+            && matches!(&self.fp, Fp::Krawczyk(k, sh, c) if *k == b && *c == closed && sh.iter().all(zero))
+    }
+
+    /// Re-proves the Krawczyk data `d` on the tile (`centers` holds); returns its box.
+    pub fn center_box(&mut self, p: &Bx, d: &serde_json::value::RawValue) -> R<Vec<Iv>> {
+        let (d, Fp::Krawczyk(b, sh, closed)): (Data, _) = (json::read(d, "fixed_point")?, self.fp.clone()) else {
+            return Err("not a Krawczyk fixed point".into());
+        };
+        self.krawczyk(p, &d, b, &sh, closed)
+    }
+
     /// Checks one tile (s: 0 certified, 1 refuted, 2 undecided: an undecided tile must fail).
     pub fn tile(&mut self, p: &Bx, rec: &json::Tile, s: usize, fig: &mut (Option<f64>, Vec<String>)) -> R<()> {
         ensure!(rec.covers.is_empty(), "this claim kind has no covers");

@@ -350,7 +350,8 @@ impl Model {
         for b in &self.branches {
             let steps = join(b.steps.iter().map(|(t, v)| format!("{} = {}", t.join(", "), join(v))));
             let (g, r, lets) = (cs(&b.guard), cs(&b.requires), eqs(&b.lets));
-            s += &format!("branch {} where {g}: let {lets}; {steps}; requires {r}\n", b.name);
+            let lets = if b.lets.is_empty() { String::new() } else { format!("let {lets}; ") };
+            s += &format!("branch {} where {g}: {lets}{steps}; requires {r}\n", b.name);
         }
         for c in &self.charts {
             let co = join(c.coords.iter().zip(&c.bx).map(|(n, b)| format!("{n} in [{}, {}]", b[0], b[1])));

@@ -570,3 +570,48 @@ fn an_invariant_ellipsoid_without_a_factor() {
     contraction["kind"] = json!("contraction");
     assert_ne!(cert(contraction).verdict, Verdict::Valid);
 }
+
+/// An ellipsoid centred on a Krawczyk fixed point (a claim `fpk` without shift): its tile data
+/// carries the Krawczyk box, re-proved per tile; without it, with a box off the fixed point, or
+/// centred on a claim with a shift, the certificate is not valid.
+#[test]
+fn an_ellipsoid_around_a_krawczyk_fixed_point() {
+    let any = "for every parameter value in a certified tile";
+    let k = json!({"box": [[-0.001, 0.001]], "mid": [0], "inverse": [[-1.2903225806451613]], "gain": null});
+    let fpk = json!({"name": "fpk", "kind": "fixed-point",
+        "spec": {"branch": "only", "shift": [["num", "0"]], "loop": "open", "seed": [["num", "0"]]},
+        "statement": format!("{any}: f(x) - (0) - x has exactly one zero in the tile's box"),
+        "status": "certified", "tiles": tiles("c", vec![record("certified", k.clone(), vec![])]),
+        "outcomes": certified()});
+    let mut ell_claim = claims()[1].clone();
+    ell_claim["spec"] = json!({"fixed-point": "fpk", "branch": "only", "inside": "S", "loop": "open"});
+    ell_claim["statement"] = json!(CONTRACTION.replace("c = (0)", "c of claim fpk (the one in its box on the tile)"));
+    let mut data = ell(None);
+    data["fixed_point"] = k;
+    ell_claim["tiles"]["records"][0]["data"] = data;
+    let cert = |f: &Value, e: &Value| {
+        let mut v = certificate(vec![f.clone(), e.clone()]);
+        v["identities"] = json!([]);
+        check(&v)
+    };
+    let c = cert(&fpk, &ell_claim);
+    assert_eq!(c.verdict, Verdict::Valid, "{}", c.message);
+    assert_eq!(c.claims[1].status, "certified");
+    let mut no_box = ell_claim.clone();
+    no_box["tiles"]["records"][0]["data"]["fixed_point"] = Value::Null;
+    let c = cert(&fpk, &no_box);
+    assert!(c.verdict != Verdict::Valid && c.message.contains("fixed_point"), "{}", c.message);
+    let mut off = ell_claim.clone();
+    off["tiles"]["records"][0]["data"]["fixed_point"]["box"] = json!([[0.5, 1]]);
+    off["tiles"]["records"][0]["data"]["fixed_point"]["mid"] = json!([0.75]);
+    let c = cert(&fpk, &off);
+    assert!(c.verdict != Verdict::Valid && c.message.contains("Krawczyk"), "{}", c.message);
+    let mut shifted = fpk.clone();
+    shifted["spec"]["shift"] = json!([["num", "1/10"]]);
+    shifted["statement"] = json!(format!("{any}: f(x) - (1/10) - x has exactly one zero in the tile's box"));
+    let c = cert(&shifted, &ell_claim);
+    assert!(c.verdict != Verdict::Valid && c.message.contains("without shift"), "{}", c.message);
+    let mut exact_statement = ell_claim;
+    exact_statement["statement"] = json!(CONTRACTION);
+    assert_ne!(cert(&fpk, &exact_statement).verdict, Verdict::Valid);
+}

@@ -330,7 +330,7 @@ impl Prover {
             None => None,
         };
         Ok(Prover {
-            contraction: Contraction::new(model, target)?,
+            contraction: Contraction::new(model, target, claims)?,
             places: places
                 .iter()
                 .map(|&p| place_for(model, p, set, true))
@@ -340,7 +340,7 @@ impl Prover {
     }
 
     fn inside_target(&self, d: &Data, pe: &PlaceEval, vals: &[I], tile: &Boxd) -> bool {
-        let c = self.contraction.center(tile);
+        let c = self.contraction.center(tile, None);
         let v = self.contraction.v(d, &pe.state(vals), &c);
         let r2 = I::try_from((d.radius, d.radius)).unwrap_or(I::EMPTY).sqr();
         !v.is_empty() && v.sup() <= r2.inf()
@@ -407,7 +407,7 @@ impl Prover {
     fn refutation(&self, d: &Data, tile: &Boxd, model: &Model) -> Option<serde_json::Value> {
         let (comp, seed) = self.refute.as_ref()?;
         let m0 = seed_at(model, seed, tile)?;
-        let c = self.contraction.center(tile);
+        let c = self.contraction.center(tile, None);
         let r2 = I::try_from((d.radius, d.radius)).unwrap_or(I::EMPTY).sqr();
         let ok = |pe: &PlaceEval, vals: &[I]| {
             let inside = pe.in_set(vals);

@@ -30,8 +30,9 @@
 //! Cholesky factor, λ between ‖J‖_P there and 1, and r by bisection as the largest radius its
 //! cover proves.
 
+use super::orbit::FixedPointProver;
 use super::place::{fails, holds, PlaceEval};
-use super::{tile_mid, Claim, CoverRecord, Run, Spec, TileOutcome, TileProver};
+use super::{tile_mid, Center, Claim, CoverRecord, FixedPoint, Run, Spec, TileOutcome, TileProver};
 use crate::cover::{build, leaf, Boxd, Budget, Decision};
 use crate::eval::context::{compile_function, Extras, Loop, Place};
 use crate::eval::program::{Program, Slot};
@@ -148,13 +149,21 @@ pub fn quadratic(d: &Data, z: &[I]) -> I {
     norm2(&d.coordinates(z))
 }
 
+/// Where the centre comes from.
+enum CenterEval {
+    /// c(p) as a function of the parameters (an exact fixed point).
+    Exact((Program, Vec<Slot>)),
+    /// The Krawczyk box of a fixed-point claim on the tile.
+    Krawczyk(Box<FixedPointProver>),
+}
+
 /// A compiled contraction: the branch's place, the centre as a function of the parameters.
 pub struct Contraction {
     /// The state-space place (with the claim's set and the domain, unnarrowed).
     pub place: PlaceEval,
     /// The branch's index among the place's branches.
     pub branch: usize,
-    center: (Program, Vec<Slot>),
+    center: CenterEval,
     /// The model's state dimension.
     pub n: usize,
     /// Closed loop.
@@ -168,7 +177,7 @@ pub struct Contraction {
 
 impl Contraction {
     /// Compiles a contraction claim.
-    pub fn new(model: &Model, claim: &Claim) -> Result<Self, String> {
+    pub fn new(model: &Model, claim: &Claim, claims: &[Claim]) -> Result<Self, String> {
         let Spec::Contraction {
             center,
             branch,
@@ -201,8 +210,27 @@ impl Contraction {
             .iter()
             .position(|b| &b.name == branch)
             .ok_or("no such branch")?;
-        let params = model.parameter_names();
-        let c = compile_function(model, &params, &[], center).map_err(|e| e.0)?;
+        let c = match center {
+            Center::Exact(c) => CenterEval::Exact(
+                compile_function(model, &model.parameter_names(), &[], c).map_err(|e| e.0)?,
+            ),
+            Center::FixedPoint(f) => {
+                let fp = Claim::find(claims, f).ok_or("no such fixed-point claim")?;
+                match &fp.spec {
+                    Spec::FixedPoint(FixedPoint::Krawczyk {
+                        branch: b,
+                        control: l,
+                        ..
+                    }) if b == branch && l == control => {}
+                    _ => {
+                        return Err(format!(
+                            "the fixed-point claim {f} is not of branch {branch} in the same loop"
+                        ))
+                    }
+                }
+                CenterEval::Krawczyk(Box::new(FixedPointProver::new(model, fp)?))
+            }
+        };
         Ok(Contraction {
             branch: place
                 .ctx
@@ -219,10 +247,27 @@ impl Contraction {
         })
     }
 
-    /// c(P): the centre over the tile.
-    pub fn center(&self, tile: &Boxd) -> Vec<I> {
-        let v = self.center.0.eval(&tile.sides(), &[]);
-        self.center.1.iter().map(|s| v[*s as usize]).collect()
+    /// c(P): the centre over the tile (empty intervals where a fixed-point claim's box is not
+    /// found).
+    pub fn center(&self, tile: &Boxd, gain: Option<&[Vec<f64>]>) -> Vec<I> {
+        match &self.center {
+            CenterEval::Exact((p, s)) => {
+                let v = p.eval(&tile.sides(), &[]);
+                s.iter().map(|s| v[*s as usize]).collect()
+            }
+            CenterEval::Krawczyk(fp) => fp
+                .krawczyk_with(gain, tile)
+                .map_or(vec![I::EMPTY; self.n], |(_, x)| x),
+        }
+    }
+
+    /// The Krawczyk data of the centre on the tile (a fixed-point claim's box), or `None` for
+    /// an exact centre; `Some(None)` when the box is not found.
+    fn center_data(&self, tile: &Boxd, gain: Option<&[Vec<f64>]>) -> Option<Option<Value>> {
+        match &self.center {
+            CenterEval::Exact(_) => None,
+            CenterEval::Krawczyk(fp) => Some(fp.krawczyk_with(gain, tile).map(|(d, _)| d)),
+        }
     }
 
     /// V over a box of states, for every centre of the tile.
@@ -249,7 +294,7 @@ impl Contraction {
     /// Lower bounds of the half-widths hᵢ of E on each axis through the centre over the tile,
     /// each with the segment c + [−hᵢ, hᵢ]eᵢ proved in the domain (0 where it is not).
     pub fn half_widths(&self, d: &Data, tile: &Boxd, gain: Option<&[Vec<f64>]>) -> Vec<f64> {
-        let c = self.center(tile);
+        let c = self.center(tile, gain);
         d.half_widths()
             .iter()
             .enumerate()
@@ -390,7 +435,7 @@ impl Contraction {
         gain: Option<&[Vec<f64>]>,
         budget: Budget,
     ) -> CoverRecord {
-        let c = self.center(tile);
+        let c = self.center(tile, gain);
         let tree = build(
             &|bx: &Boxd, depth: u32| self.decide(d, &c, bx, depth, tile, gain),
             self.root(d),
@@ -413,7 +458,7 @@ impl Contraction {
     pub fn shape(&self, tile: &Boxd, gain: Option<&[Vec<f64>]>) -> Option<(Vec<Vec<f64>>, f64)> {
         let mid = tile_mid(tile);
         let pb = Boxd::new(&mid.iter().map(|&v| (v, v)).collect::<Vec<_>>());
-        let c: Vec<I> = self.center(&pb);
+        let c: Vec<I> = self.center(&pb, gain);
         let j = linalg::mid(&self.jacobian(&c, &pb, gain));
         let rho = linalg::spectral_radius(&j);
         if j.iter().flatten().any(|x| !x.is_finite()) || !(rho < 1.0) {
@@ -499,7 +544,7 @@ impl Contraction {
             let norm = u.iter().map(|x| x * x).sum::<f64>().sqrt();
             dirs.push(u.iter().map(|x| x / norm).collect());
         }
-        let c = self.center(tile);
+        let c = self.center(tile, gain);
         let ok = |r: f64| {
             let d = Data::new(l.to_vec(), r, lambda);
             dirs.iter().all(|u| {
@@ -510,7 +555,7 @@ impl Contraction {
                 )
             })
         };
-        let mut lo = self.first_radius(l, tile)?;
+        let mut lo = self.first_radius(l, tile, gain)?;
         if !ok(lo) {
             return None;
         }
@@ -581,7 +626,7 @@ impl Contraction {
         // Double until a cover fails, then bisect geometrically four times: the radius found is
         // within a factor 2^(1/16) (4.4 %) of the largest the covers prove.
         const GROWTH: f64 = 2.0;
-        let mut r = self.first_radius(p, tile)?;
+        let mut r = self.first_radius(p, tile, gain)?;
         if radius == Radius::First {
             return attempt(r, None);
         }
@@ -623,8 +668,8 @@ impl Contraction {
     }
 
     /// The first radius tried: an ellipsoid tiny next to the centre's size.
-    fn first_radius(&self, l: &[Vec<f64>], tile: &Boxd) -> Option<f64> {
-        let c = self.center(tile);
+    fn first_radius(&self, l: &[Vec<f64>], tile: &Boxd, gain: Option<&[Vec<f64>]>) -> Option<f64> {
+        let c = self.center(tile, gain);
         let h = Data::new(l.to_vec(), 1.0, 0.0).extents();
         let scale = (0..self.n)
             .map(|i| (1.0 + c[i].mag()) / h[i].max(1e-300))
@@ -640,7 +685,7 @@ impl Contraction {
                 .into();
         };
         let lambda = Self::lambda(lam0, 1);
-        let Some(radius) = self.first_radius(&p, tile) else {
+        let Some(radius) = self.first_radius(&p, tile, gain) else {
             return "the shape P is singular".into();
         };
         let d = Data::new(p, radius, lambda);
@@ -664,7 +709,7 @@ impl Contraction {
     /// The tile conditions: 0 ≤ λ < 1, r > 0, L lower triangular with a positive diagonal, and
     /// the centre in the domain.
     pub fn tile_ok(&self, d: &Data, tile: &Boxd, gain: Option<&[Vec<f64>]>) -> bool {
-        let c = self.center(tile);
+        let c = self.center(tile, gain);
         let cb = Boxd::new(&c.iter().map(|x| (x.inf(), x.sup())).collect::<Vec<_>>());
         let vals = self.place.eval(&cb, tile, gain, false);
         (0.0..1.0).contains(&d.lambda)
@@ -686,9 +731,9 @@ pub struct Prover {
 
 impl Prover {
     /// Compiles the claim.
-    pub fn new(model: &Model, claim: &Claim) -> Result<Self, String> {
+    pub fn new(model: &Model, claim: &Claim, claims: &[Claim]) -> Result<Self, String> {
         Ok(Prover {
-            c: Contraction::new(model, claim)?,
+            c: Contraction::new(model, claim, claims)?,
         })
     }
 }
@@ -704,11 +749,24 @@ impl TileProver for Prover {
             max_depth: run.limits.max_depth,
             max_leaves: run.limits.max_boxes,
         };
+        let fixed_point = match self.c.center_data(tile, gain) {
+            Some(Some(d)) => Some(d),
+            Some(None) => {
+                return TileOutcome::undecided(
+                    "the fixed point of the centre's claim was not proved on the tile",
+                    true,
+                )
+            }
+            None => None,
+        };
         match self.c.search(tile, gain, budget, Radius::Largest) {
             Some((d, cover)) if self.c.tile_ok(&d, tile, gain) => {
                 let mut data = d.to_json(self.c.contracts);
                 data["half_widths"] = json!(self.c.half_widths(&d, tile, gain));
                 data["gain"] = json!(gain);
+                if let Some(f) = fixed_point {
+                    data["fixed_point"] = f;
+                }
                 TileOutcome::from_covers(vec![cover], Some(data))
             }
             _ if !self.c.contracting_somewhere(tile, gain) => TileOutcome::undecided(
@@ -749,7 +807,7 @@ impl Contraction {
         });
         std::iter::once(mid.clone()).chain(corners).any(|p| {
             let pb = Boxd::new(&p.iter().map(|&v| (v, v)).collect::<Vec<_>>());
-            let j = linalg::mid(&self.jacobian(&self.center(&pb), &pb, gain));
+            let j = linalg::mid(&self.jacobian(&self.center(&pb, gain), &pb, gain));
             j.iter().flatten().all(|x| x.is_finite()) && linalg::spectral_radius(&j) < 1.0
         })
     }
@@ -767,13 +825,14 @@ mod tests {
         let text = include_str!("../../models/oscillator.toml");
         let m = crate::model::file::read(text).unwrap();
         let claims = Claim::all(&m).unwrap();
-        let c = Contraction::new(&m, Claim::find(&claims, "contraction").unwrap()).unwrap();
+        let c =
+            Contraction::new(&m, Claim::find(&claims, "contraction").unwrap(), &claims).unwrap();
         let tile = Boxd::new(&[(0.0, 0.0208)]);
         let d = Data::new(vec![vec![1.0, 0.0], vec![0.0, 1.0]], 100.0, 0.99999);
         // β ∈ [0, 0.04], v ∈ [−2.7, 0.74]: E reaches 3.7 > E_c ≈ 1.04.
         let bx = Boxd::new(&[(-1.7, 0.04), (-2.7, 0.74)]);
         assert!(
-            !matches!(c.decide(&d, &c.center(&tile), &bx, u32::MAX, &tile, None), Decision::Leaf(l) if l == leaf::CONTRACT)
+            !matches!(c.decide(&d, &c.center(&tile, None), &bx, u32::MAX, &tile, None), Decision::Leaf(l) if l == leaf::CONTRACT)
         );
     }
 }

@@ -81,6 +81,16 @@ pub enum FixedPoint {
     },
 }
 
+/// The fixed point an ellipsoid is centred on.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Center {
+    /// Exact expressions of the parameters, proved a fixed point by an exact identity.
+    Exact(Vec<Expr>),
+    /// The fixed point of a Krawczyk `fixed-point` claim without shift (named): on each tile the
+    /// centre is its certified box, which holds exactly one fixed point.
+    FixedPoint(String),
+}
+
 /// A claim kind and its settings (a model has a handful: their sizes do not matter).
 #[derive(Clone, Debug, PartialEq)]
 #[allow(clippy::large_enum_variant)]
@@ -109,7 +119,7 @@ pub enum Spec {
     /// `contraction`) or not necessarily (kind `ellipsoid-invariance`).
     Contraction {
         /// The fixed point.
-        center: Vec<Expr>,
+        center: Center,
         /// The branch on the ellipsoid.
         branch: String,
         /// A set the ellipsoid must lie in.
@@ -360,7 +370,15 @@ impl Spec {
                 only(
                     t,
                     &key,
-                    &["kind", "center", "branch", "inside", "loop", "widest"],
+                    &[
+                        "kind",
+                        "center",
+                        "fixed-point",
+                        "branch",
+                        "inside",
+                        "loop",
+                        "widest",
+                    ],
                 )?;
                 let widest = match t.get("widest") {
                     None => None,
@@ -377,15 +395,35 @@ impl Spec {
                         )
                     }
                 };
-                let center = match t.get("center") {
-                    Some(toml::Value::String(s)) if s == "equilibrium" => model
-                        .equilibrium
-                        .as_ref()
-                        .map(|e| e.state.clone())
-                        .ok_or_else(|| {
-                            merr(&format!("{key}.center"), "the model has no equilibrium")
-                        })?,
-                    _ => exprs(t, &key, "center", n)?,
+                let center = match (t.get("center"), t.get("fixed-point")) {
+                    (Some(toml::Value::String(s)), None) if s == "equilibrium" => {
+                        Center::Exact(model.equilibrium.as_ref().map(|e| e.state.clone()).ok_or_else(
+                            || merr(&format!("{key}.center"), "the model has no equilibrium"),
+                        )?)
+                    }
+                    (Some(_), None) => Center::Exact(exprs(t, &key, "center", n)?),
+                    (None, Some(_)) => {
+                        let fp = get_str(t, &key, "fixed-point")?;
+                        let settings = model.claim(&fp).map(|c| &c.settings);
+                        let krawczyk = settings.is_some_and(|c| {
+                            c.get("kind").and_then(|k| k.as_str()) == Some("fixed-point")
+                                && c.contains_key("branch")
+                                && !c.contains_key("shift")
+                        });
+                        if !krawczyk {
+                            return Err(merr(
+                                &format!("{key}.fixed-point"),
+                                format!("'{fp}' is not a fixed-point claim with a branch and no shift"),
+                            ));
+                        }
+                        Center::FixedPoint(fp)
+                    }
+                    _ => {
+                        return Err(merr(
+                            &key,
+                            "give the center (\"equilibrium\" or expressions) or a fixed-point claim, not both",
+                        ))
+                    }
                 };
                 Ok(Spec::Contraction {
                     center,
@@ -406,11 +444,14 @@ impl Spec {
                     .claim(&into)
                     .map(|c| c.settings.get("kind").and_then(|k| k.as_str()))
                 {
-                    Some(Some("contraction")) => {}
+                    Some(Some("contraction"))
+                        if model
+                            .claim(&into)
+                            .is_some_and(|c| !c.settings.contains_key("fixed-point")) => {}
                     _ => {
                         return Err(merr(
                             &format!("{key}.into"),
-                            format!("'{into}' is not a contraction claim"),
+                            format!("'{into}' is not a contraction claim around an exact center"),
                         ))
                     }
                 }
@@ -634,10 +675,15 @@ impl Claim {
                 inside,
                 control,
                 ..
-            } => json!({
-                "center": center.iter().map(e).collect::<Vec<_>>(), "branch": branch, "inside": inside,
-                "loop": loop_json(*control),
-            }),
+            } => {
+                let mut j =
+                    json!({"branch": branch, "inside": inside, "loop": loop_json(*control)});
+                match center {
+                    Center::Exact(c) => j["center"] = json!(c.iter().map(e).collect::<Vec<_>>()),
+                    Center::FixedPoint(f) => j["fixed-point"] = json!(f),
+                }
+                j
+            }
             Spec::Attraction {
                 set,
                 into,
@@ -678,8 +724,11 @@ impl Claim {
             }
             Spec::Invariance { set, .. } => format!("{all}: f maps the set {set} into itself"),
             Spec::Contraction { center, branch, inside, contracts, .. } => format!(
-                "{all}: the part K in the domain of the ellipsoid {{x : |Lᵀ(x - c)|_2 <= r}} around the fixed point c = ({}) lies in {} and in branch {branch}, {}",
-                infix_list(center),
+                "{all}: the part K in the domain of the ellipsoid {{x : |Lᵀ(x - c)|_2 <= r}} around the fixed point {} lies in {} and in branch {branch}, {}",
+                match center {
+                    Center::Exact(c) => format!("c = ({})", infix_list(c)),
+                    Center::FixedPoint(f) => format!("c of claim {f} (the one in its box on the tile)"),
+                },
                 inside.as_ref().map_or("the domain".to_string(), |s| format!("the set {s}")),
                 if *contracts {
                     "f maps K into itself, and |f(x) - f(y)|_P <= λ |x - y|_P on K, with P = LLᵀ and λ < 1"
@@ -713,7 +762,10 @@ impl Claim {
         match &self.spec {
             Spec::Decrease { .. } => decrease::identities(model, self),
             Spec::Contraction { center, branch, .. } => {
-                let mut out = orbit::center_identity(model, &self.name, center, branch)?;
+                let mut out = match center {
+                    Center::Exact(c) => orbit::center_identity(model, &self.name, c, branch)?,
+                    Center::FixedPoint(_) => Vec::new(),
+                };
                 out.extend(orbit::affine_domain(model, &self.name)?);
                 Ok(out)
             }
@@ -851,7 +903,7 @@ impl Claim {
         Ok(match &self.spec {
             Spec::Decrease { .. } => Box::new(decrease::Prover::new(model, self)?),
             Spec::Invariance { .. } => Box::new(invariance::Prover::new(model, self)?),
-            Spec::Contraction { .. } => Box::new(ellipsoid::Prover::new(model, self)?),
+            Spec::Contraction { .. } => Box::new(ellipsoid::Prover::new(model, self, claims)?),
             Spec::Attraction { .. } => Box::new(attraction::Prover::new(model, self, claims)?),
             Spec::FixedPoint(_) => Box::new(orbit::FixedPointProver::new(model, self)?),
             Spec::Stable { .. } => Box::new(stable::Prover::new(model, self, claims)?),

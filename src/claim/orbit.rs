@@ -445,12 +445,13 @@ impl FixedPointProver {
 
     /// The Krawczyk proof on a tile: its data and the fixed point's box.
     pub fn krawczyk(&self, run: &Run<'_>, tile: &Boxd) -> Option<(Value, Vec<I>)> {
+        self.krawczyk_with(run.gain.as_deref(), tile)
+    }
+
+    /// The Krawczyk proof on a tile for the gain of a run (used in the closed loop only).
+    pub fn krawczyk_with(&self, gain: Option<&[Vec<f64>]>, tile: &Boxd) -> Option<(Value, Vec<I>)> {
         let (c, (sp, ss)) = self.kind.as_ref()?;
-        let gain = if self.closed {
-            run.gain.as_deref()
-        } else {
-            None
-        };
+        let gain = if self.closed { gain } else { None };
         let mid = tile_mid(tile);
         let sv = sp.eval(&mid.iter().map(|&v| pt(v)).collect::<Vec<_>>(), &[]);
         let m0: Vec<f64> = ss.iter().map(|s| sv[*s as usize].mid()).collect();

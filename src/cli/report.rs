@@ -172,9 +172,8 @@ fn half_widths(
     text: &mut Vec<String>,
     j: &mut serde_json::Map<String, Value>,
 ) {
-    let Ok(c) = crate::claim::ellipsoid::Contraction::new(model, &r.claim) else {
-        return;
-    };
+    // An exact centre is a function of the parameters; a fixed-point claim's is its box.
+    let exact = crate::claim::ellipsoid::Contraction::new(model, &r.claim, &[]).ok();
     let n = model.state.len();
     let pt =
         |x: f64| crate::eval::scalar::I::try_from((x, x)).unwrap_or(crate::eval::scalar::I::EMPTY);
@@ -184,7 +183,22 @@ fn half_widths(
             return;
         };
         let h: Vec<f64> = (0..n).map(|i| h[i].as_f64().unwrap_or(0.0)).collect();
-        let centre = c.center(&t.bx);
+        let boxed = t
+            .outcome
+            .data
+            .as_ref()
+            .and_then(|d| d.pointer("/fixed_point/box"));
+        let centre: Vec<crate::eval::scalar::I> = match (boxed, &exact) {
+            (Some(b), _) => (0..n)
+                .map(|i| {
+                    let side = |k: usize| b[i][k].as_f64().unwrap_or(f64::NAN);
+                    crate::eval::scalar::I::try_from((side(0), side(1)))
+                        .unwrap_or(crate::eval::scalar::I::EMPTY)
+                })
+                .collect(),
+            (None, Some(c)) => c.center(&t.bx, None),
+            (None, None) => return,
+        };
         for i in 0..n {
             least[i] = least[i].min(h[i]);
             let away = !centre[i].is_empty() && centre[i].abs().inf() > 0.0;

@@ -54,7 +54,7 @@ pub fn certify(program: &Program, k: usize, vals: &mut [I]) -> I {
                 .iter()
                 .map(|v| if v.is_empty() { f64::NAN } else { v.mid() })
                 .collect();
-            let t0 = estimate(program, k, &mut mids);
+            let t0 = scan(program, k, &mut mids, GUESS_STEPS);
             if t0.is_finite() {
                 iv(t0, t0)
             } else {
@@ -64,8 +64,11 @@ pub fn certify(program: &Program, k: usize, vals: &mut [I]) -> I {
     if guess.is_empty() {
         return I::EMPTY;
     }
-    if let Some(t) = bracket(program, k, vals, lo, hi, guess, spec.contact) {
-        return t;
+    // A tight bracket first (for point boxes: fixed points, their Jacobians), then a wider one.
+    for rel in [1e-14, 1e-12] {
+        if let Some(t) = bracket(program, k, vals, lo, hi, guess, spec.contact, rel) {
+            return t;
+        }
     }
 
     // ε-inflation of the guess until the Newton image falls inside.
@@ -116,9 +119,10 @@ pub fn certify(program: &Program, k: usize, vals: &mut [I]) -> I {
     }
 }
 
-/// The cheap test first: with [a, b] the guess slightly widened, g > 0 on (lo, a] and g(b) < 0
-/// for every point: then the positive stretch ends in (a, b), so t* ∈ [a, b] (no uniqueness is
-/// needed for the value). `None` when the test does not pass.
+/// The cheap test first: with [a, b] the guess widened by `rel` (relative), g > 0 on (lo, a] and
+/// g(b) < 0 for every point: then the positive stretch ends in (a, b), so t* ∈ [a, b] (no
+/// uniqueness is needed for the value). `None` when the test does not pass.
+#[allow(clippy::too_many_arguments)]
 fn bracket(
     program: &Program,
     k: usize,
@@ -127,8 +131,9 @@ fn bracket(
     hi: I,
     guess: I,
     contact: bool,
+    rel: f64,
 ) -> Option<I> {
-    let eps = 1e-12 * (1.0 + guess.mag());
+    let eps = rel * (1.0 + guess.mag());
     let (a, b) = (guess.inf() - eps, guess.sup() + eps);
     if !(b <= hi.inf()) || !negative(program.body_with_slope(k, iv(b, b), vals).0) {
         return None;
@@ -171,16 +176,25 @@ fn excluded(program: &Program, k: usize, vals: &mut [I], lo: f64, a: f64, contac
     true
 }
 
+/// The scan steps of a simulation's root (`estimate`) and of a first guess for a certified one
+/// (coarser: a guess that misses a short excursion of the gap fails its proof, it is not wrong).
+const SIMULATION_STEPS: usize = 4096;
+const GUESS_STEPS: usize = 256;
+
 /// A floating-point estimate of root `k` (a scan for the first closing of the gap, then
 /// bisection), or NaN. Used for simulation and first guesses only; it proves nothing.
 pub fn estimate(program: &Program, k: usize, vals: &mut [f64]) -> f64 {
+    scan(program, k, vals, SIMULATION_STEPS)
+}
+
+/// `estimate` with a scan of `steps` steps.
+fn scan(program: &Program, k: usize, vals: &mut [f64], steps: usize) -> f64 {
     let spec = program.roots[k].clone();
     let (lo, hi) = (vals[spec.lo as usize], vals[spec.hi as usize]);
     if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
         return f64::NAN;
     }
     let g = |t: f64, vals: &mut [f64]| program.eval_body(k, t, vals);
-    let steps = 4096;
     let h = (hi - lo) / steps as f64;
     let start = if spec.contact { 1 } else { 0 };
     let mut prev = lo + start as f64 * h;

@@ -1,0 +1,434 @@
+//! The planar mirror law (`models/mirror-2d.toml`, `proofs/mirror-2d.md`) against results
+//! derived independently of the model file:
+//!
+//! (a) its impact map, evaluated by the prover library over intervals (both certified roots
+//!     included), encloses an event-driven simulation written here from the physics — the puck
+//!     in free flight, the bar at the mirror reference θ_ref(w(t)) evaluated from the flying
+//!     state, the impact the first downward crossing of the gap φ − θ_ref after the launch, the
+//!     bar's normal velocity ρ·dθ_ref/dt by a central difference along the flow, Newton's law on
+//!     the normal component — at random states on the mirror surface near the one-juggle;
+//! (b) the map at the reference states of `proofs/mirror-2d.md` §8 (mpmath, 40 digits);
+//! (c) its Jacobian at w* is the closed form of §5 and has the factorized characteristic
+//!     polynomial λ(λ − (1 − 2k))(λ² − (2 − P − Q)λ + (1 − Q));
+//! (d) the CLI certifies stability at gains inside the Jury region 0 < k < 1, P > 0,
+//!     0 < Q < 2, P + 2Q < 4, refutes it on a range of gains beyond P + 2Q = 4, and leaves the
+//!     paper's law (Q = 0, eigenvalues on the unit circle) undecided; every certificate passes
+//!     the independent checker.
+
+use impactcert::claim::place::PlaceEval;
+use impactcert::cover::Boxd;
+use impactcert::eval::context::{Extras, Loop, Place};
+use impactcert::model::Model;
+use serde_json::Value;
+use std::path::Path;
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_impactcert");
+
+fn model_path() -> String {
+    format!("{}/models/mirror-2d.toml", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn model() -> Model {
+    let text = std::fs::read_to_string(model_path()).expect("the model file");
+    impactcert::model::file::read(&text).expect("the model reads")
+}
+
+/// The seed's task (α = 0.7, x* = 11, h = 31, gravity 1) with dimensionless gains (k, P, Q).
+#[derive(Clone, Copy, Debug)]
+struct Law {
+    alpha: f64,
+    xs: f64,
+    h: f64,
+    k: f64,
+    p: f64,
+    q: f64,
+}
+
+impl Law {
+    fn seed(k: f64, p: f64, q: f64) -> Law {
+        Law {
+            alpha: 0.7,
+            xs: 11.0,
+            h: 31.0,
+            k,
+            p,
+            q,
+        }
+    }
+    fn params(&self) -> [f64; 6] {
+        [self.alpha, self.xs, self.h, self.k, self.p, self.q]
+    }
+    /// κ0 + κ1(η_d − η), κ2, κ3 from the dimensionless gains (proofs/mirror-2d.md §5).
+    fn kappa(&self, eta: f64) -> f64 {
+        let a = self.alpha;
+        (1.0 - a) / (1.0 + a) + self.k / ((1.0 + a) * self.h) * (self.h - eta)
+    }
+    fn kappa2(&self) -> f64 {
+        self.p / (4.0 * (1.0 + self.alpha) * self.h)
+    }
+    fn kappa3(&self) -> f64 {
+        self.q / ((1.0 + self.alpha) * (2.0 * self.h).sqrt())
+    }
+    /// The mirror reference angle of the bar for the puck state w = (x, z, ẋ, ż).
+    fn theta_ref(&self, w: [f64; 4]) -> f64 {
+        let eta = w[3] * w[3] / 2.0 + w[1];
+        -self.kappa(eta) * (w[1] / w[0]).atan()
+            + self.kappa2() * (w[0] - self.xs)
+            + self.kappa3() * w[2]
+    }
+}
+
+/// The puck's free flight for a time t (gravity 1 along −z).
+fn fly(w: [f64; 4], t: f64) -> [f64; 4] {
+    [
+        w[0] + w[2] * t,
+        w[1] + w[3] * t - t * t / 2.0,
+        w[2],
+        w[3] - t,
+    ]
+}
+
+/// One impact and the flight to the next, from the physics: the puck at w is on the bar, which
+/// is at θ_ref(w); the bar's angular velocity is dθ_ref(w(t))/dt along the flight that ends
+/// (central difference); its point under the puck moves normal to the bar at ρθ̇; the normal
+/// relative velocity is reversed and scaled by α; the next impact is the first time the puck's
+/// polar angle crosses the (perfectly tracked) reference downward after the launch.
+fn simulate(law: &Law, w: [f64; 4]) -> [f64; 4] {
+    let theta = law.theta_ref(w);
+    let d = 1e-5;
+    let omega = (law.theta_ref(fly(w, d)) - law.theta_ref(fly(w, -d))) / (2.0 * d);
+    let rho = (w[0] * w[0] + w[1] * w[1]).sqrt();
+    let (c, s) = (theta.cos(), theta.sin());
+    let (vpar, vperp) = (c * w[2] + s * w[3], -s * w[2] + c * w[3]);
+    let u = rho * omega;
+    let vperp2 = -law.alpha * vperp + (1.0 + law.alpha) * u;
+    let w2 = [w[0], w[1], c * vpar - s * vperp2, s * vpar + c * vperp2];
+    let gap = |t: f64| {
+        let v = fly(w2, t);
+        v[1].atan2(v[0]) - law.theta_ref(v)
+    };
+    let h = 1e-3;
+    let mut t = h;
+    while !(gap(t) > 0.0 && gap(t + h) <= 0.0) {
+        t += h;
+        assert!(t < 100.0, "no next impact from {w:?}");
+    }
+    let (mut a, mut b) = (t, t + h);
+    for _ in 0..100 {
+        let m = 0.5 * (a + b);
+        if gap(m) > 0.0 {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    fly(w2, 0.5 * (a + b))
+}
+
+/// The height z that puts (x, z, ẋ, ż) on the mirror surface (the puck on the bar at the
+/// reference): the zero of atan(z/x) − θ_ref near 0, by Newton with a numerical slope.
+fn on_surface(law: &Law, x: f64, xd: f64, zd: f64) -> [f64; 4] {
+    let g = |z: f64| (z / x).atan() - law.theta_ref([x, z, xd, zd]);
+    let mut z = 0.0;
+    for _ in 0..50 {
+        let e = 1e-7;
+        z -= g(z) * 2.0 * e / (g(z + e) - g(z - e));
+    }
+    assert!(g(z).abs() < 1e-13);
+    [x, z, xd, zd]
+}
+
+/// A small deterministic generator (xorshift).
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+/// The certified image of w under the model's branch, and whether its requires hold.
+fn image(pe: &PlaceEval, law: &Law, w: [f64; 4]) -> (Vec<inari::Interval>, bool) {
+    let b = &pe.ctx.branches[0];
+    let vals = pe.eval_point(&w, &law.params(), None);
+    (
+        b.image.iter().map(|s| vals[*s as usize]).collect(),
+        pe.valid(&vals, b),
+    )
+}
+
+fn distance(v: inari::Interval, s: f64) -> f64 {
+    if v.contains(s) {
+        0.0
+    } else {
+        (s - v.inf()).abs().min((s - v.sup()).abs())
+    }
+}
+
+#[test]
+fn the_map_encloses_an_independent_simulation() {
+    let m = model();
+    let pe = PlaceEval::new(&m, Place::State, Loop::Open, &Extras::default()).expect("compiles");
+    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+    let zs = -(62f64).sqrt();
+    let mut worst: f64 = 0.0;
+    for i in 0..120 {
+        let law = [
+            Law::seed(0.5, 1.0, 1.0),
+            Law::seed(0.4, 0.8, 0.5),
+            Law::seed(0.5, 3.5, 0.0),
+        ][i % 3];
+        let w = on_surface(
+            &law,
+            11.0 + rng.range(-1.5, 1.5),
+            rng.range(-0.4, 0.4),
+            zs * (1.0 + rng.range(-0.1, 0.1)),
+        );
+        let (img, valid) = image(&pe, &law, w);
+        assert!(valid, "the requires fail at {w:?} for {law:?}");
+        assert!(
+            img.iter().all(|v| !v.is_empty() && v.wid() < 1e-8),
+            "no certified image at {w:?} for {law:?}: {img:?}"
+        );
+        let sim = simulate(&law, w);
+        for (v, s) in img.iter().zip(sim) {
+            let d = distance(*v, s) / (1.0 + s.abs());
+            worst = worst.max(d);
+            // The simulation's central difference is accurate to about 1e-10.
+            assert!(
+                d < 1e-8,
+                "image {v:?} vs simulation {s} at {w:?} for {law:?}"
+            );
+        }
+    }
+    eprintln!("largest relative distance of the simulation from the certified image: {worst:e}");
+}
+
+#[test]
+fn the_map_matches_the_reference_values_of_the_derivation() {
+    let m = model();
+    let pe = PlaceEval::new(&m, Place::State, Loop::Open, &Extras::default()).expect("compiles");
+    let deadbeat = Law::seed(0.5, 1.0, 1.0);
+    let paper = Law::seed(0.5, 1.0, 0.0);
+    // proofs/mirror-2d.md §8: (gains, w, F(w)), 12 significant digits.
+    let rows: [(Law, [f64; 4], [f64; 4]); 5] = [
+        (
+            deadbeat,
+            [12.0, 0.5, 0.3, -7.5],
+            [
+                6.68206521539,
+                -0.260030119967,
+                -0.33813628613,
+                -7.91192258343,
+            ],
+        ),
+        (
+            deadbeat,
+            [10.0, -0.2, -0.2, -8.2],
+            [
+                11.9029936488,
+                0.134740096919,
+                0.121304355677,
+                -7.82254246352,
+            ],
+        ),
+        (
+            deadbeat,
+            [11.0, 0.0, 0.0, -7.0],
+            [11.0, 0.0, 0.0, -7.73387096774],
+        ),
+        (
+            paper,
+            [12.0, 0.5, 0.3, -7.5],
+            [
+                6.68821361418,
+                -0.116331385298,
+                -0.33813628613,
+                -7.89373938618,
+            ],
+        ),
+        (
+            paper,
+            [10.0, -0.2, -0.2, -8.2],
+            [
+                11.9044102552,
+                0.0433193439726,
+                0.121304355677,
+                -7.83422058022,
+            ],
+        ),
+    ];
+    for (law, w, f) in rows {
+        let (img, valid) = image(&pe, &law, w);
+        assert!(valid, "requires at {w:?}");
+        for (v, r) in img.iter().zip(f) {
+            assert!(
+                distance(*v, r) <= 1e-10 * (1.0 + r.abs()),
+                "F({w:?}) = {img:?}, reference {f:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_jacobian_at_the_one_juggle_is_the_closed_form() {
+    let m = model();
+    let pe = PlaceEval::new(&m, Place::State, Loop::Open, &Extras::default()).expect("compiles");
+    let b = &pe.ctx.branches[0];
+    for law in [
+        Law::seed(0.4, 0.8, 0.5),
+        Law::seed(0.5, 1.0, 1.0),
+        Law::seed(0.7, 2.5, 0.3),
+    ] {
+        let (h, xs, v) = (law.h, law.xs, (2.0 * law.h).sqrt());
+        let (k, p, q, t) = (law.k, law.p, law.q, 2.0 * v);
+        let pt = |x: f64| inari::Interval::try_from((x, x)).unwrap();
+        let params = Boxd::new(&law.params().map(|x| (x, x)));
+        let vals = pe.eval_dual(&[pt(xs), pt(0.0), pt(0.0), pt(-v)], &params, None, &[]);
+        let j: Vec<Vec<f64>> = b
+            .image
+            .iter()
+            .map(|s| (0..4).map(|c| vals[*s as usize].d[c].mid()).collect())
+            .collect();
+        // proofs/mirror-2d.md §5 (g = 1).
+        let closed = [
+            [1.0, -8.0 * h / xs, t, 0.0],
+            [p * xs / (8.0 * h), -(p + q), xs * (p + q) / (2.0 * v), 0.0],
+            [0.0, -2.0 * v / xs, 1.0, 0.0],
+            [
+                p * xs / (8.0 * h * v),
+                (2.0 * k - 1.0 - p - q) / v,
+                q * xs / (2.0 * v * v),
+                1.0 - 2.0 * k,
+            ],
+        ];
+        for r in 0..4 {
+            for c in 0..4 {
+                assert!(
+                    (j[r][c] - closed[r][c]).abs() < 1e-8 * (1.0 + closed[r][c].abs()),
+                    "J[{r}][{c}] = {} vs {} for {law:?}",
+                    j[r][c],
+                    closed[r][c]
+                );
+            }
+        }
+        // The characteristic polynomial at λ = ±1 and at λ = 2: det(λI − J) against the product.
+        let det = |l: f64| {
+            let a: Vec<Vec<f64>> = (0..4)
+                .map(|r| {
+                    (0..4)
+                        .map(|c| if r == c { l } else { 0.0 } - j[r][c])
+                        .collect()
+                })
+                .collect();
+            let m3 = |r: [usize; 3], c: [usize; 3]| {
+                a[r[0]][c[0]] * (a[r[1]][c[1]] * a[r[2]][c[2]] - a[r[1]][c[2]] * a[r[2]][c[1]])
+                    - a[r[0]][c[1]]
+                        * (a[r[1]][c[0]] * a[r[2]][c[2]] - a[r[1]][c[2]] * a[r[2]][c[0]])
+                    + a[r[0]][c[2]]
+                        * (a[r[1]][c[0]] * a[r[2]][c[1]] - a[r[1]][c[1]] * a[r[2]][c[0]])
+            };
+            let rest = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
+            (0..4)
+                .map(|c| [1.0, -1.0, 1.0, -1.0][c] * a[0][c] * m3([1, 2, 3], rest[c]))
+                .sum::<f64>()
+        };
+        for l in [1.0, -1.0, 2.0] {
+            let product = l * (l - (1.0 - 2.0 * k)) * (l * l - (2.0 - p - q) * l + (1.0 - q));
+            assert!(
+                (det(l) - product).abs() < 1e-7,
+                "det({l}I - J) = {} vs {product}",
+                det(l)
+            );
+        }
+    }
+}
+
+/// Runs `impactcert prove` on the seed's task with the given gains (each a value or a range)
+/// for the claims fixed-point and stable: the exit code and the JSON report.
+fn prove(dir: &Path, k: &str, p: &str, q: &str) -> (i32, Value) {
+    let out = Command::new(BIN)
+        .args([
+            "prove",
+            &model_path(),
+            "--param",
+            "alpha=0.7",
+            "--param",
+            "xs=11",
+            "--param",
+            "h=31",
+        ])
+        .args([
+            "--param",
+            &format!("k={k}"),
+            "--param",
+            &format!("P={p}"),
+            "--param",
+            &format!("Q={q}"),
+        ])
+        .args([
+            "--claims",
+            "fixed-point,stable",
+            "--max-tiles",
+            "64",
+            "--jobs",
+            "1",
+            "--quiet",
+        ])
+        .args(["--format", "json", "--out"])
+        .arg(dir)
+        .output()
+        .expect("impactcert runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let report: Value = serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("report is not JSON ({e}): {stderr}"));
+    (out.status.code().unwrap_or(-1), report)
+}
+
+fn status<'a>(report: &'a Value, claim: &str) -> &'a str {
+    report["claims"]
+        .as_array()
+        .and_then(|c| c.iter().find(|c| c["name"] == claim))
+        .and_then(|c| c["status"].as_str())
+        .unwrap_or("missing")
+}
+
+/// Every certificate in `dir` is valid under the independent checker (in-process).
+fn check_all(dir: &Path) {
+    for f in std::fs::read_dir(dir).unwrap() {
+        let path = f.unwrap().path();
+        let (mut out, mut err) = (Vec::new(), Vec::new());
+        let code = impactcheck::run([std::ffi::OsString::from(&path)], &mut out, &mut err);
+        drop(std::panic::take_hook());
+        let out = String::from_utf8_lossy(&out);
+        assert_eq!(code, 0, "{}: {out}", path.display());
+    }
+}
+
+#[test]
+fn stability_is_certified_inside_the_jury_region_and_refuted_beyond_it() {
+    let dir = tempfile::tempdir().unwrap();
+    for (k, p, q) in [
+        ("0.4", "0.8", "0.5"),
+        ("0.5", "0.5", "0.5"),
+        ("0.9", "3", "0.4"),
+    ] {
+        let (code, r) = prove(dir.path(), k, p, q);
+        assert_eq!((code, status(&r, "stable")), (0, "certified"), "{r}");
+    }
+    let (code, r) = prove(dir.path(), "0.45,0.55", "2.5", "1,1.2");
+    assert_eq!((code, status(&r, "stable")), (1, "refuted"), "{r}");
+    // The paper's law: the horizontal eigenvalues are on the unit circle, neither rule applies.
+    let (code, r) = prove(dir.path(), "0.5", "1", "0");
+    assert_eq!((code, status(&r, "stable")), (3, "undecided"), "{r}");
+    assert_eq!(status(&r, "fixed-point"), "certified");
+    check_all(dir.path());
+}
