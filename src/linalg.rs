@@ -51,13 +51,6 @@ pub fn scaled_minus(s: I, a: &IMat, b: &IMat) -> IMat {
         .collect()
 }
 
-/// λ²P − JᵀPJ, whose positive definiteness proves ‖J‖_P < λ for every J in the enclosure.
-pub fn stein(p: &IMat, j: &IMat, lambda: f64) -> IMat {
-    let pj = mul(p, j);
-    let jtpj = mul(&transpose(j), &pj);
-    scaled_minus(pt(lambda) * pt(lambda), p, &jtpj)
-}
-
 /// ‖M‖₂ < λ for every matrix in the enclosure M: λ²I − MᵀM is proved positive definite.
 pub fn norm_below(m: &IMat, lambda: f64) -> bool {
     let id: IMat = (0..m.len())
@@ -321,6 +314,12 @@ mod tests {
         }
         let lam = p_norm(&p, &j);
         assert!(lam < 1.0);
-        assert!(positive_definite(&stein(&pi, &ji, lam + 1e-6)));
+        // ‖LᵀJL⁻ᵀ‖₂ = ‖J‖_P (P = LLᵀ) is proved just above λ, not below it.
+        let l = cholesky_factor(&p).unwrap();
+        let m = mul(
+            &transpose(&point(&l)),
+            &mul(&ji, &inverse_transpose_lower(&l)),
+        );
+        assert!(norm_below(&m, lam + 1e-6) && !norm_below(&m, lam - 1e-6));
     }
 }

@@ -11,28 +11,22 @@
 //! (c) its Jacobian at w* is the closed form of §5 and has the factorized characteristic
 //!     polynomial λ(λ − (1 − 2k))(λ² − (2 − P − Q)λ + (1 − Q));
 //! (d) the CLI certifies stability at gains inside the Jury region 0 < k < 1, P > 0,
-//!     0 < Q < 2, P + 2Q < 4, refutes it on a range of gains beyond P + 2Q = 4, and leaves the
+//!     0 < Q < 2, P + 2Q < 4 (and on a small range of them), refutes it on a range of gains
+//!     beyond P + 2Q = 4, and leaves the
 //!     paper's law (Q = 0, eigenvalues on the unit circle) undecided; every certificate passes
 //!     the independent checker.
 
+mod common;
+
+use common::{check_all, distance, model, model_path, Rng};
 use impactcert::claim::place::PlaceEval;
 use impactcert::cover::Boxd;
 use impactcert::eval::context::{Extras, Loop, Place};
-use impactcert::model::Model;
 use serde_json::Value;
 use std::path::Path;
 use std::process::Command;
 
 const BIN: &str = env!("CARGO_BIN_EXE_impactcert");
-
-fn model_path() -> String {
-    format!("{}/models/mirror-2d.toml", env!("CARGO_MANIFEST_DIR"))
-}
-
-fn model() -> Model {
-    let text = std::fs::read_to_string(model_path()).expect("the model file");
-    impactcert::model::file::read(&text).expect("the model reads")
-}
 
 /// The seed's task (α = 0.7, x* = 11, h = 31, gravity 1) with dimensionless gains (k, P, Q).
 #[derive(Clone, Copy, Debug)]
@@ -139,21 +133,6 @@ fn on_surface(law: &Law, x: f64, xd: f64, zd: f64) -> [f64; 4] {
     [x, z, xd, zd]
 }
 
-/// A small deterministic generator (xorshift).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
-
 /// The certified image of w under the model's branch, and whether its requires hold.
 fn image(pe: &PlaceEval, law: &Law, w: [f64; 4]) -> (Vec<inari::Interval>, bool) {
     let b = &pe.ctx.branches[0];
@@ -164,17 +143,9 @@ fn image(pe: &PlaceEval, law: &Law, w: [f64; 4]) -> (Vec<inari::Interval>, bool)
     )
 }
 
-fn distance(v: inari::Interval, s: f64) -> f64 {
-    if v.contains(s) {
-        0.0
-    } else {
-        (s - v.inf()).abs().min((s - v.sup()).abs())
-    }
-}
-
 #[test]
 fn the_map_encloses_an_independent_simulation() {
-    let m = model();
+    let m = model("mirror-2d.toml");
     let pe = PlaceEval::new(&m, Place::State, Loop::Open, &Extras::default()).expect("compiles");
     let mut rng = Rng(0x2545_f491_4f6c_dd1d);
     let zs = -(62f64).sqrt();
@@ -213,7 +184,7 @@ fn the_map_encloses_an_independent_simulation() {
 
 #[test]
 fn the_map_matches_the_reference_values_of_the_derivation() {
-    let m = model();
+    let m = model("mirror-2d.toml");
     let pe = PlaceEval::new(&m, Place::State, Loop::Open, &Extras::default()).expect("compiles");
     let deadbeat = Law::seed(0.5, 1.0, 1.0);
     let paper = Law::seed(0.5, 1.0, 0.0);
@@ -279,7 +250,7 @@ fn the_map_matches_the_reference_values_of_the_derivation() {
 
 #[test]
 fn the_jacobian_at_the_one_juggle_is_the_closed_form() {
-    let m = model();
+    let m = model("mirror-2d.toml");
     let pe = PlaceEval::new(&m, Place::State, Loop::Open, &Extras::default()).expect("compiles");
     let b = &pe.ctx.branches[0];
     for law in [
@@ -357,7 +328,7 @@ fn prove(dir: &Path, k: &str, p: &str, q: &str) -> (i32, Value) {
     let out = Command::new(BIN)
         .args([
             "prove",
-            &model_path(),
+            &model_path("mirror-2d.toml"),
             "--param",
             "alpha=0.7",
             "--param",
@@ -401,18 +372,6 @@ fn status<'a>(report: &'a Value, claim: &str) -> &'a str {
         .unwrap_or("missing")
 }
 
-/// Every certificate in `dir` is valid under the independent checker (in-process).
-fn check_all(dir: &Path) {
-    for f in std::fs::read_dir(dir).unwrap() {
-        let path = f.unwrap().path();
-        let (mut out, mut err) = (Vec::new(), Vec::new());
-        let code = impactcheck::run([std::ffi::OsString::from(&path)], &mut out, &mut err);
-        drop(std::panic::take_hook());
-        let out = String::from_utf8_lossy(&out);
-        assert_eq!(code, 0, "{}: {out}", path.display());
-    }
-}
-
 #[test]
 fn stability_is_certified_inside_the_jury_region_and_refuted_beyond_it() {
     let dir = tempfile::tempdir().unwrap();
@@ -424,6 +383,9 @@ fn stability_is_certified_inside_the_jury_region_and_refuted_beyond_it() {
         let (code, r) = prove(dir.path(), k, p, q);
         assert_eq!((code, status(&r, "stable")), (0, "certified"), "{r}");
     }
+    // A range of gains (tens of tiles: the Jacobian moves with k and Q).
+    let (code, r) = prove(dir.path(), "0.39,0.41", "0.8", "0.49,0.51");
+    assert_eq!((code, status(&r, "stable")), (0, "certified"), "{r}");
     let (code, r) = prove(dir.path(), "0.45,0.55", "2.5", "1,1.2");
     assert_eq!((code, status(&r, "stable")), (1, "refuted"), "{r}");
     // The paper's law: the horizontal eigenvalues are on the unit circle, neither rule applies.

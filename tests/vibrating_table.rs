@@ -9,25 +9,18 @@
 //!     above Γ₂ + δ and does not certify existence below Γ₁ − δ, at e = 1/2, with Γ₁ and Γ₂
 //!     computed here from the closed forms; every certificate passes the independent checker.
 
+mod common;
+
+use common::{check_all, distance, model, model_path, Rng};
 use impactcert::claim::place::PlaceEval;
 use impactcert::cover::Boxd;
 use impactcert::eval::context::{Extras, Loop, Place};
-use impactcert::model::Model;
 use serde_json::Value;
 use std::f64::consts::PI;
 use std::path::Path;
 use std::process::Command;
 
 const BIN: &str = env!("CARGO_BIN_EXE_impactcert");
-
-fn model_path() -> String {
-    format!("{}/models/vibrating-table.toml", env!("CARGO_MANIFEST_DIR"))
-}
-
-fn model() -> Model {
-    let text = std::fs::read_to_string(model_path()).expect("the model file");
-    impactcert::model::file::read(&text).expect("the model reads")
-}
 
 /// Γ₁(e) = π(1 − e)/(1 + e): the period-1 orbit exists for Γ ≥ Γ₁.
 fn gamma1(e: f64) -> f64 {
@@ -78,24 +71,9 @@ fn simulate(e: f64, g: f64, phi: f64, u: f64) -> (f64, f64) {
     (phi + t, table_v - e * (before - table_v))
 }
 
-/// A small deterministic generator (xorshift) for the random points.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
-
 #[test]
 fn the_map_encloses_an_independent_simulation() {
-    let m = model();
+    let m = model("vibrating-table.toml");
     let pe = PlaceEval::new(&m, Place::State, Loop::Open, &Extras::default()).expect("compiles");
     let b = &pe.ctx.branches[0];
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
@@ -117,11 +95,7 @@ fn the_map_encloses_an_independent_simulation() {
         );
         let (sp, su) = simulate(e, g, phi, u);
         for (v, s) in img.iter().zip([sp, su]) {
-            let d = if v.contains(s) {
-                0.0
-            } else {
-                (s - v.inf()).abs().min((s - v.sup()).abs())
-            };
+            let d = distance(*v, s);
             worst = worst.max(d);
             assert!(
                 d < 1e-12,
@@ -134,7 +108,7 @@ fn the_map_encloses_an_independent_simulation() {
 
 #[test]
 fn the_jacobian_at_the_orbit_has_the_closed_form_trace_and_determinant() {
-    let m = model();
+    let m = model("vibrating-table.toml");
     let pe = PlaceEval::new(&m, Place::State, Loop::Open, &Extras::default()).expect("compiles");
     let b = &pe.ctx.branches[0];
     for &(e, g) in &[
@@ -179,7 +153,7 @@ fn prove(dir: &Path, lo: f64, hi: f64, extra: &[&str]) -> (i32, Value) {
     let out = Command::new(BIN)
         .args([
             "prove",
-            &model_path(),
+            &model_path("vibrating-table.toml"),
             "--param",
             "e=0.5,0.5",
             "--param",
@@ -225,29 +199,6 @@ fn status(report: &Value, claim: &str) -> String {
         .find(|(n, _)| n == claim)
         .map(|(_, s)| s)
         .unwrap_or_default()
-}
-
-/// Every certificate in `dir` passes the independent checker.
-fn check_all(dir: &Path) {
-    let files: Vec<_> = std::fs::read_dir(dir)
-        .expect("dir")
-        .map(|f| f.expect("entry").path())
-        .filter(|p| p.extension().is_some_and(|x| x == "json"))
-        .collect();
-    assert!(!files.is_empty());
-    let (mut out, mut err) = (Vec::new(), Vec::new());
-    let code = impactcheck::run(
-        files.iter().map(|f| f.as_os_str().to_owned()),
-        &mut out,
-        &mut err,
-    );
-    assert_eq!(
-        code,
-        0,
-        "impactcheck: {}{}",
-        String::from_utf8_lossy(&out),
-        String::from_utf8_lossy(&err)
-    );
 }
 
 #[test]

@@ -73,6 +73,7 @@ fn refine(bx: &Bx, depth: u32, f: &mut dyn FnMut(&Bx) -> R<()>) -> R<()> {
 /// A place compiled for a claim: the domain and a set assumed in order (narrowing), constraints
 /// at each branch's image, and the claim's extra slots per branch (V' − V, or the image located
 /// at every place) and at the point.
+#[derive(Clone)]
 struct Site<'m> {
     pl: Place<'m>,
     img: Vec<Vec<Cs>>,
@@ -96,6 +97,7 @@ struct Ell {
     lambda: Option<f64>,
     half: Option<Vec<f64>>,
     gain: Vec<Iv>,
+    gain_rows: Vec<Vec<f64>>,
     returns: Option<i64>,
     fixed_point: Option<Box<RawValue>>,
 }
@@ -133,13 +135,11 @@ impl Ell {
         ensure!(tri, "tile condition: L is not lower triangular with a positive diagonal");
         let l: Vec<Vec<Iv>> = d.l.iter().map(|r| r.iter().map(|x| Iv::point(*x)).collect()).collect();
         let lt = (0..n).map(|a| l.iter().map(|r| r[a].clone()).collect()).collect();
-        let (r2, gain) = (
-            op(BOp::Mul, &Iv::point(d.radius), &Iv::point(d.radius)),
-            gain.concat().iter().map(|x| Iv::point(*x)).collect(),
-        );
+        let (r2, gain_rows) = (op(BOp::Mul, &Iv::point(d.radius), &Iv::point(d.radius)), gain);
+        let gain = gain_rows.concat().iter().map(|x| Iv::point(*x)).collect();
         let t = inverse_transpose_lower(&l);
         let (half, returns, fixed_point) = (d.half_widths, d.returns, d.fixed_point);
-        Ok(Ell { lt, t, r2, radius: d.radius, lambda: d.lambda, half, gain, returns, fixed_point })
+        Ok(Ell { lt, t, r2, radius: d.radius, lambda: d.lambda, half, gain, gain_rows, returns, fixed_point })
     }
     /// ‖y‖² − r² for ellipsoid coordinates y.
     fn ball(&self, y: &[Iv]) -> Iv {
@@ -222,10 +222,13 @@ impl<'m> Contr<'m> {
     /// The centre over the tile: the exact one, or the Krawczyk box of the tile data, re-proved.
     fn center(&mut self, p: &Bx, e: &Ell) -> R<Vec<Iv>> {
         match &mut self.center {
-            Center::Exact(_, pf) => Ok(pf.eval(&ivs(p))),
+            Center::Exact(_, pf) => {
+                ensure!(e.fixed_point.is_none(), "schema: fixed_point data for an exact centre");
+                Ok(pf.eval(&ivs(p)))
+            }
             Center::Krawczyk(_, f) => {
                 let d = e.fixed_point.as_deref().ok_or("schema: fixed_point: the centre's Krawczyk data")?;
-                f.center_box(p, d).map_err(|e| format!("the centre's fixed point: {e}"))
+                f.center_box(p, d, &e.gain_rows).map_err(|e| format!("the centre's fixed point: {e}"))
             }
         }
     }
@@ -237,7 +240,8 @@ impl<'m> Contr<'m> {
                 (format!("c = ({})", c.join(", ")), &m.branches[self.branch].name)
             }
             Center::Krawczyk(f, _) => {
-                (format!("c of claim {f} (the one in its box on the tile)"), &m.branches[self.branch].name)
+                let c = format!("c in the tile's Krawczyk box (the only one there, proved as for claim {f})");
+                (c, &m.branches[self.branch].name)
             }
         };
         let what = if self.contracts {
@@ -300,7 +304,10 @@ impl<'m> Contr<'m> {
             s.pl.run(&seg.iter().map(Iv::outer).collect::<Bx>(), p, ext);
             s.pl.holds(&s.pl.assumed[..nd], &format!("half-width {i}: the segment in the domain"))?;
         }
-        for leaf in cov.tree.leaves() {
+        // The leaves are independent: checked in parallel, each thread with its own copy of the
+        // evaluation site; the first failing leaf (in the cover's order) is reported.
+        let (branch, leaves) = (self.branch, cov.tree.leaves().collect::<Vec<_>>());
+        let check = |s: &mut Site, leaf: &crate::tree::Node| -> R<()> {
             let mut rule = |bx: &Bx| -> R<()> {
                 let y = ivs(bx);
                 if e.ball(&y).pos(true) {
@@ -312,7 +319,7 @@ impl<'m> Contr<'m> {
                     return Ok(());
                 }
                 ensure!(leaf.c == b'c', "o: the box is not proved outside the ellipsoid or the domain");
-                let k = s.pl.only(self.branch)?;
+                let k = s.pl.only(branch)?;
                 s.pl.holds(&s.pl.assumed[nd..], "c: the set")?;
                 s.pl.holds(&s.img[k], "c: the domain at the image")?;
                 let xb: Vec<Iv> = x
@@ -346,8 +353,20 @@ impl<'m> Contr<'m> {
             };
             let at =
                 |err| format!("contraction cover, leaf at {}, box {}: {err}", pathname(&leaf.path), show(&leaf.bx));
-            refine(&leaf.bx, REFINE, &mut rule).map_err(at)?;
-        }
+            refine(&leaf.bx, REFINE, &mut rule).map_err(at)
+        };
+        let parts = std::thread::available_parallelism().map_or(1, |n| n.get()).clamp(1, 16);
+        let (size, site) = (leaves.len().div_ceil(parts).max(1), &*s);
+        std::thread::scope(|sc| {
+            let handles: Vec<_> = leaves
+                .chunks(size)
+                .map(|part| {
+                    let (mut s, check) = (site.clone(), &check);
+                    sc.spawn(move || part.iter().try_for_each(|leaf| check(&mut s, leaf)))
+                })
+                .collect();
+            handles.into_iter().try_for_each(|h| h.join().unwrap_or_else(|_| Err("a leaf check panicked".into())))
+        })?;
         Ok(c)
     }
 }

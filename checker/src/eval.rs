@@ -238,6 +238,7 @@ impl Cs {
 }
 
 /// A compiler: the program, the names in scope, and (identity mode) the identities met.
+#[derive(Clone)]
 pub struct Bld<'m> {
     pub m: &'m Model,
     pub p: Prog,
@@ -346,6 +347,7 @@ pub struct Br {
 }
 
 /// A place compiled: a chart (`Some(k)`) or the state space, and its evaluation buffer.
+#[derive(Clone)]
 pub struct Place<'m> {
     pub b: Bld<'m>,
     pub chart: Option<usize>,

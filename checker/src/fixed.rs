@@ -2,7 +2,7 @@
 //! per tile without covers: an exact fixed point x*(p) for the input u*(p) (an identity, refuted
 //! by a certainly nonzero residual), a unique fixed point of f − shift (Krawczyk, also the test
 //! of the periodic orbits that refute `attraction`), stability by the Stein inequality
-//! λ²P − JᵀPJ ≻ 0 (refuted by a certainly negative det(I ∓ J)), and a nonzero minor of the
+//! λ²P − JᵀPJ ≻ 0 in the coordinates of P = LLᵀ, ‖LᵀJL⁻ᵀ‖₂ < λ (refuted by a certainly negative det(I ∓ J)), and a nonzero minor of the
 //! controllability matrix (its interval value met with its mean-value form along the
 //! parameters, from nested duals). f is a branch that certainly applies at the fixed point (its
 //! guard holds, every other guard fails, it is valid).
@@ -11,7 +11,7 @@ use crate::claims::{ivs, seed, Loop, Pf, ANY};
 use crate::eval::{compile, inputs, Place};
 use crate::identity::{reset, Sym};
 use crate::json::{self, Refutation, B};
-use crate::linalg::{cholesky, det, krawczyk, mat_mul, stein};
+use crate::linalg::{det, inverse_transpose_lower, krawczyk, mat_mul, norm_below};
 use crate::model::{BOp, Ex, Model};
 use crate::num::{op, Dual, Iv, Num};
 use crate::tree::Bx;
@@ -37,6 +37,8 @@ pub fn periodic(
     ok: &mut dyn FnMut(&Place, &[Iv]) -> R<()>,
 ) -> R<()> {
     let n = x.len();
+    let dims = m.len() == n && shift.len() == n && y.len() == n && y.iter().all(|r| r.len() == n);
+    ensure!(dims && n == pl.b.m.state.len(), "schema: the Krawczyk data's dimensions");
     let mut map = |mut cur: Vec<D>, check: bool| -> R<Vec<D>> {
         for &b in bs {
             let xi: Vec<Iv> = cur.iter().map(|d| d.v.clone()).collect();
@@ -87,7 +89,7 @@ struct Spec {
     columns: Option<Vec<usize>>,
 }
 
-/// Tile data: the Stein certificate P, λ (stable), a Krawczyk box (fixed-point, or the fixed
+/// Tile data: the Stein certificate L (P = LLᵀ) and λ (stable), a Krawczyk box (fixed-point, or the fixed
 /// point of a stable claim), the gain of a closed loop.
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -96,8 +98,8 @@ struct Data {
     bx: Option<B>,
     mid: Option<Vec<f64>>,
     inverse: Option<Vec<Vec<f64>>>,
-    #[serde(rename = "P")]
-    p: Option<Vec<Vec<f64>>>,
+    #[serde(rename = "L")]
+    l: Option<Vec<Vec<f64>>>,
     lambda: Option<f64>,
     gain: Option<Vec<Vec<f64>>>,
     fixed_point: Option<Box<Data>>,
@@ -166,7 +168,8 @@ impl<'m> Fixed<'m> {
         match (self.kind.as_str(), &self.fp) {
             ("fixed-point", Fp::Exact(x, u)) => format!("x* = ({}) is a fixed point for the input u* = ({}): f(x*, u*) = x* for every parameter value where both sides are defined (exact identity)", list(x), list(u)),
             ("fixed-point", Fp::Krawczyk(_, sh, _)) => format!("{ANY}: f(x) - ({}) - x has exactly one zero in the tile's box", list(sh)),
-            ("stable", _) => format!("{ANY}: the Jacobian of f at the fixed point of claim {} has spectral radius < λ <= 1, so the fixed point is locally asymptotically stable", self.target),
+            ("stable", Fp::Exact(..)) => format!("{ANY}: the Jacobian of f at the fixed point of claim {} has spectral radius < λ <= 1, so the fixed point is locally asymptotically stable", self.target),
+            ("stable", _) => format!("{ANY}: the Jacobian of f at the fixed point in the tile's Krawczyk box (the only zero there of f(x) - shift - x, proved as for claim {}) has spectral radius < λ <= 1, so the fixed point is locally asymptotically stable", self.target),
             _ => {
                 let c = self.columns.iter().map(|c| c.to_string()).collect::<Vec<_>>().join(", ");
                 format!("{ANY}: the minor of columns ({c}) of [B, AB, ..., A^(n-1)B] at the equilibrium is nonzero")
@@ -195,11 +198,13 @@ impl<'m> Fixed<'m> {
             && matches!(&self.fp, Fp::Krawczyk(k, sh, c) if *k == b && *c == closed && sh.iter().all(zero))
     }
 
-    /// Re-proves the Krawczyk data `d` on the tile (`centers` holds); returns its box.
-    pub fn center_box(&mut self, p: &Bx, d: &serde_json::value::RawValue) -> R<Vec<Iv>> {
+    /// Re-proves the Krawczyk data `d` on the tile (`centers` holds) for the ellipsoid's gain
+    /// (rows; none in the open loop); returns its box.
+    pub fn center_box(&mut self, p: &Bx, d: &serde_json::value::RawValue, gain: &[Vec<f64>]) -> R<Vec<Iv>> {
         let (d, Fp::Krawczyk(b, sh, closed)): (Data, _) = (json::read(d, "fixed_point")?, self.fp.clone()) else {
             return Err("not a Krawczyk fixed point".into());
         };
+        ensure!(d.gain.as_deref().unwrap_or_default() == gain, "the Krawczyk box is for another gain");
         self.krawczyk(p, &d, b, &sh, closed)
     }
 
@@ -229,7 +234,7 @@ impl<'m> Fixed<'m> {
                 let (x, u) = self.rest(p, &d.gain, false)?;
                 self.pl.run(&x.iter().map(Iv::outer).collect::<Bx>(), p, &u);
                 let img = self.pl.image(self.pl.only(0)?, &inputs(x.clone(), p, &u));
-                ensure!(!k.is_empty() && d.p.is_none() && k.iter().all(|i| *i < n), "schema: residual");
+                ensure!(!k.is_empty() && d.l.is_none() && k.iter().all(|i| *i < n), "schema: residual");
                 for i in k {
                     let r = op(BOp::Sub, &img[*i], &x[*i]);
                     ensure!(r.pos(true) || r.neg(true), "residual {i}: not certainly nonzero");
@@ -244,7 +249,10 @@ impl<'m> Fixed<'m> {
             ("stable", fp, _) => {
                 // J ⊇ D_x f at the fixed point: the exact one, or the Krawczyk box re-proved here.
                 let (x, b) = match (fp, d.fixed_point.as_deref()) {
-                    (Fp::Krawczyk(b, sh, c), Some(k)) if c == self.closed => (self.krawczyk(p, k, b, &sh, c)?, b),
+                    (Fp::Krawczyk(b, sh, c), Some(k)) if c == self.closed => {
+                        ensure!(k.gain == d.gain, "the Krawczyk box is for another gain");
+                        (self.krawczyk(p, k, b, &sh, c)?, b)
+                    }
                     (Fp::Exact(..), None) if self.exact => (self.rest(p, &None, false)?.0, 0),
                     _ => return Err("the fixed point is not proved (or in another loop)".into()),
                 };
@@ -260,15 +268,25 @@ impl<'m> Fixed<'m> {
                     let det = det(&(0..n)
                         .map(|a| (0..n).map(|b| op(sign, &Iv::int((a == b) as i64), &j[a][b])).collect())
                         .collect::<Vec<_>>());
-                    ensure!(det.neg(true) && d.p.is_none(), "{sp}: not certainly");
+                    ensure!(det.neg(true) && d.l.is_none(), "{sp}: not certainly");
                     return Ok(());
                 }
-                let (pm, lambda) = (d.p.clone().unwrap_or_default(), d.lambda.unwrap_or(f64::NAN));
-                ensure!(r.is_none() && pm.len() == n && pm.iter().all(|r| r.len() == n), "schema: P, or a refutation");
-                let pi: Vec<Vec<Iv>> = pm.iter().map(|r| r.iter().map(|v| Iv::point(*v)).collect()).collect();
-                let sym = (0..n).all(|a| (0..n).all(|b| pm[a][b] == pm[b][a]));
-                let ok = sym && (0.0..=1.0).contains(&lambda) && cholesky(&pi) && stein(&pi, &j, lambda);
-                ensure!(ok, "Stein: λ <= 1, P ≻ 0 and λ²P - JᵀPJ ≻ 0 not all proved");
+                // Stein in the coordinates of P = LLᵀ: ‖Lᵀ J L⁻ᵀ‖₂ < λ iff λ²P − JᵀPJ ≻ 0.
+                let (lm, lambda) = (d.l.clone().unwrap_or_default(), d.lambda.unwrap_or(f64::NAN));
+                ensure!(r.is_none() && lm.len() == n && lm.iter().all(|r| r.len() == n), "schema: L, or a refutation");
+                let tri = (0..n).all(|i| {
+                    lm[i][i] > 0.0 && lm[i].iter().all(|x| x.is_finite()) && lm[i][i + 1..].iter().all(|x| *x == 0.0)
+                });
+                let li: Vec<Vec<Iv>> = lm.iter().map(|r| r.iter().map(|v| Iv::point(*v)).collect()).collect();
+                let lt: Vec<Vec<Iv>> = (0..n).map(|a| li.iter().map(|r| r[a].clone()).collect()).collect();
+                let ok = tri && (0.0..=1.0).contains(&lambda) && {
+                    let g = mat_mul(&lt, &mat_mul(&j, &inverse_transpose_lower(&li)));
+                    norm_below(&g, lambda)
+                };
+                ensure!(
+                    ok,
+                    "Stein: λ <= 1, L lower triangular with a positive diagonal and |Lᵀ J L⁻ᵀ|_2 < λ not all proved"
+                );
                 fig.0 = Some(fig.0.unwrap_or(lambda).max(lambda));
                 Ok(())
             }
@@ -302,7 +320,7 @@ impl<'m> Fixed<'m> {
             (d.bx.as_ref().ok_or("schema: box")?, d.mid.as_deref().unwrap_or(&[]), d.inverse.as_deref().unwrap_or(&[]));
         let (sh, rest) =
             (Pf::new(self.m, &[], &sh.iter().collect::<Vec<_>>())?.eval(&ivs(p)), self.rest(p, &d.gain, closed)?.1);
-        ensure!(d.p.is_none() && d.fixed_point.is_none() && x.0.len() == sh.len(), "schema: Krawczyk data");
+        ensure!(d.l.is_none() && d.fixed_point.is_none() && x.0.len() == sh.len(), "schema: Krawczyk data");
         periodic(&mut self.pl, &[b], &x.0, m, y, p, &rest, &sh, &mut |_, _| Ok(()))?;
         Ok(ivs(&x.0))
     }

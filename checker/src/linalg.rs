@@ -86,16 +86,6 @@ pub fn det<T: Num>(m: &[Vec<T>]) -> T {
     terms.fold(T::q(&Rational::from(u8::from(n == 0))), |s, (c, t)| op([BOp::Add, BOp::Sub][c % 2], &s, &t))
 }
 
-/// λ²P − JᵀPJ ≻ 0: |Mz|_P < λ|z|_P for every M in J (Stein).
-pub fn stein(p: &[Vec<Iv>], j: &[Vec<Iv>], lambda: f64) -> bool {
-    let l2 = op(BOp::Mul, &Iv::point(lambda), &Iv::point(lambda));
-    let jt: Vec<Vec<Iv>> = (0..j.len()).map(|a| j.iter().map(|r| r[a].clone()).collect()).collect();
-    let jpj = mat_mul(&jt, &mat_mul(p, j));
-    let s =
-        |(a, q): (&Vec<Iv>, &Vec<Iv>)| a.iter().zip(q).map(|(x, y)| op(BOp::Sub, &op(BOp::Mul, &l2, y), x)).collect();
-    cholesky(&jpj.iter().zip(p).map(s).collect::<Vec<_>>())
-}
-
 /// The Krawczyk test for G on the bounded box X with mid m ∈ X and the approximate inverse Y:
 /// K = m − Y·G(m) + (I − Y·DG(X))(X − m) must lie in the interior of X; then G has exactly one
 /// zero in X (for every parameter value its enclosures cover).
@@ -157,9 +147,6 @@ mod tests {
         assert_eq!(d, Iv::int(18));
         assert_eq!(det(&m(&[&[0.0, 1.0], &[1.0, 0.0]])), Iv::int(-1));
         assert_eq!(det(&m(&[&[5.0]])), Iv::int(5));
-        // |J|_P < λ: J = diag(1/2, 1/3) with P = I and λ = 0.6, not λ = 0.4.
-        let j = m(&[&[0.5, 0.0], &[0.0, 1.0 / 3.0]]);
-        assert!(stein(&m(&[&[1.0, 0.0], &[0.0, 1.0]]), &j, 0.6) && !stein(&m(&[&[1.0, 0.0], &[0.0, 1.0]]), &j, 0.4));
     }
 
     #[test]

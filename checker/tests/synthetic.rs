@@ -459,21 +459,21 @@ fn fixed_point_claims() {
             "stable",
             json!({"fixed-point": "fp", "loop": "open"}),
             st("fp"),
-            json!({"P": [[1]], "lambda": 0.6, "gain": null, "fixed_point": null}),
+            json!({"L": [[1]], "lambda": 0.6, "gain": null, "fixed_point": null}),
         ),
         claim(
             "stk",
             "stable",
             json!({"fixed-point": "fpk", "loop": "open"}),
-            st("fpk"),
-            json!({"P": [[1]], "lambda": 0.6, "gain": null, "fixed_point": k}),
+            format!("{any}: the Jacobian of f at the fixed point in the tile's Krawczyk box (the only zero there of f(x) - shift - x, proved as for claim fpk) has spectral radius < λ <= 1, so the fixed point is locally asymptotically stable"),
+            json!({"L": [[1]], "lambda": 0.6, "gain": null, "fixed_point": k}),
         ),
         claim(
             "stc",
             "stable",
             json!({"fixed-point": "fp", "loop": "closed"}),
             st("fp"),
-            json!({"P": [[1]], "lambda": 0.3, "gain": [[-0.3]], "fixed_point": null}),
+            json!({"L": [[1]], "lambda": 0.3, "gain": [[-0.3]], "fixed_point": null}),
         ),
         claim(
             "ctrl",
@@ -585,7 +585,9 @@ fn an_ellipsoid_around_a_krawczyk_fixed_point() {
         "outcomes": certified()});
     let mut ell_claim = claims()[1].clone();
     ell_claim["spec"] = json!({"fixed-point": "fpk", "branch": "only", "inside": "S", "loop": "open"});
-    ell_claim["statement"] = json!(CONTRACTION.replace("c = (0)", "c of claim fpk (the one in its box on the tile)"));
+    ell_claim["statement"] =
+        json!(CONTRACTION
+            .replace("c = (0)", "c in the tile's Krawczyk box (the only one there, proved as for claim fpk)"));
     let mut data = ell(None);
     data["fixed_point"] = k;
     ell_claim["tiles"]["records"][0]["data"] = data;
@@ -614,4 +616,69 @@ fn an_ellipsoid_around_a_krawczyk_fixed_point() {
     let mut exact_statement = ell_claim;
     exact_statement["statement"] = json!(CONTRACTION);
     assert_ne!(cert(&fpk, &exact_statement).verdict, Verdict::Valid);
+}
+
+/// In the closed loop x' = a·x + u, u = K·x (K = −0.3), an ellipsoid around the Krawczyk fixed
+/// point of the same closed loop is valid; a Krawczyk box proved for another gain is not.
+#[test]
+fn a_krawczyk_centre_in_the_closed_loop_has_the_ellipsoids_gain() {
+    let mut m = model();
+    m["inputs"] = json!([{"name": "u", "doc": "input"}]);
+    m["equilibrium"] = json!({"state": [["num", "0"]], "input": [["num", "0"]]});
+    m["branches"][0]["steps"] = json!([[["x"], [["+", ["*", ["var", "a"], ["var", "x"]], ["var", "u"]]]]]);
+    let any = "for every parameter value in a certified tile";
+    let k = json!({"box": [[-0.001, 0.001]], "mid": [0], "inverse": [[-1.0526315789473684]], "gain": [[-0.3]]});
+    let fpk = json!({"name": "fpk", "kind": "fixed-point",
+        "spec": {"branch": "only", "shift": [["num", "0"]], "loop": "closed", "seed": [["num", "0"]]},
+        "statement": format!("{any}: f(x) - (0) - x has exactly one zero in the tile's box"),
+        "status": "certified", "tiles": tiles("c", vec![record("certified", k.clone(), vec![])]),
+        "outcomes": certified()});
+    let mut e = claims()[1].clone();
+    e["spec"] = json!({"fixed-point": "fpk", "branch": "only", "inside": "S", "loop": "closed"});
+    e["statement"] =
+        json!(CONTRACTION
+            .replace("c = (0)", "c in the tile's Krawczyk box (the only one there, proved as for claim fpk)"));
+    e["tiles"]["records"][0]["data"] =
+        json!({"L": [[1]], "radius": 0.5, "lambda": 0.6, "gain": [[-0.3]], "fixed_point": k});
+    let stk = json!({"name": "stk", "kind": "stable", "spec": {"fixed-point": "fpk", "loop": "closed"},
+        "statement": format!("{any}: the Jacobian of f at the fixed point in the tile's Krawczyk box (the only zero there of f(x) - shift - x, proved as for claim fpk) has spectral radius < λ <= 1, so the fixed point is locally asymptotically stable"),
+        "status": "certified",
+        "tiles": tiles("c", vec![record("certified", json!({"L": [[1]], "lambda": 0.6, "gain": [[-0.3]], "fixed_point": k}), vec![])]),
+        "outcomes": certified()});
+    let cert = |e: &Value, a: [f64; 2]| {
+        let mut c = certificate(vec![fpk.clone(), e.clone(), stk.clone()]);
+        for cl in c["claims"].as_array_mut().unwrap() {
+            cl["tiles"]["root"] = json!([a]);
+            cl["outcomes"]["certified"] = json!([[a]]);
+        }
+        c["request"]["parameters"] = json!([a]);
+        c["model_hash"] = json!(hash(&m));
+        c["model"] = m.clone();
+        c["identities"] = json!([]);
+        check(&c)
+    };
+    let c = cert(&e, [0.2, 0.5]);
+    assert_eq!(c.verdict, Verdict::Valid, "{}", c.message);
+    let mut other = e.clone();
+    other["tiles"]["records"][0]["data"]["fixed_point"]["gain"] = json!([[-0.2]]);
+    let c = cert(&other, [0.2, 0.5]);
+    assert!(c.verdict != Verdict::Valid && c.message.contains("another gain"), "{}", c.message);
+    // A Krawczyk box without its midpoint is malformed, not an internal error.
+    let mut no_mid = e.clone();
+    no_mid["tiles"]["records"][0]["data"]["fixed_point"]["mid"] = json!([]);
+    let c = cert(&no_mid, [0.2, 0.5]);
+    assert!(c.verdict != Verdict::Valid && c.message.contains("dimensions"), "{}", c.message);
+    // The stable claim's Jacobian is taken with its own gain: a box proved for another is refused.
+    let mut c = certificate(vec![fpk.clone(), e.clone(), stk.clone()]);
+    c["claims"][2]["tiles"]["records"][0]["data"]["gain"] = json!([[-0.2]]);
+    for cl in c["claims"].as_array_mut().unwrap() {
+        cl["tiles"]["root"] = json!([[0.2, 0.5]]);
+        cl["outcomes"]["certified"] = json!([[[0.2, 0.5]]]);
+    }
+    c["request"]["parameters"] = json!([[0.2, 0.5]]);
+    c["model_hash"] = json!(hash(&m));
+    c["model"] = m.clone();
+    c["identities"] = json!([]);
+    let c = check(&c);
+    assert!(c.verdict != Verdict::Valid && c.message.contains("another gain"), "{}", c.message);
 }

@@ -152,6 +152,8 @@ pub enum Spec {
         fixed_point: String,
         /// Open or closed loop.
         control: Loop,
+        /// Whether that claim is a Krawczyk one (its fixed point is the one in each tile's box).
+        krawczyk: bool,
     },
     /// A nonzero minor of the controllability matrix at the equilibrium.
     Controllability {
@@ -553,9 +555,13 @@ impl Spec {
                         ))
                     }
                 }
+                let krawczyk = model
+                    .claim(&fp)
+                    .is_some_and(|c| c.settings.contains_key("branch"));
                 Ok(Spec::Stable {
                     fixed_point: fp,
                     control: control(t, &key, model)?,
+                    krawczyk,
                 })
             }
             "controllability" => {
@@ -710,6 +716,7 @@ impl Claim {
             Spec::Stable {
                 fixed_point,
                 control,
+                ..
             } => json!({"fixed-point": fixed_point, "loop": loop_json(*control)}),
             Spec::Controllability { columns } => json!({"columns": columns}),
         }
@@ -727,7 +734,7 @@ impl Claim {
                 "{all}: the part K in the domain of the ellipsoid {{x : |Lᵀ(x - c)|_2 <= r}} around the fixed point {} lies in {} and in branch {branch}, {}",
                 match center {
                     Center::Exact(c) => format!("c = ({})", infix_list(c)),
-                    Center::FixedPoint(f) => format!("c of claim {f} (the one in its box on the tile)"),
+                    Center::FixedPoint(f) => format!("c in the tile's Krawczyk box (the only one there, proved as for claim {f})"),
                 },
                 inside.as_ref().map_or("the domain".to_string(), |s| format!("the set {s}")),
                 if *contracts {
@@ -747,8 +754,11 @@ impl Claim {
             Spec::FixedPoint(FixedPoint::Krawczyk { shift, .. }) => {
                 format!("{all}: f(x) - ({}) - x has exactly one zero in the tile's box", infix_list(shift))
             }
-            Spec::Stable { fixed_point, .. } => format!(
+            Spec::Stable { fixed_point, krawczyk: false, .. } => format!(
                 "{all}: the Jacobian of f at the fixed point of claim {fixed_point} has spectral radius < λ <= 1, so the fixed point is locally asymptotically stable"
+            ),
+            Spec::Stable { fixed_point, krawczyk: true, .. } => format!(
+                "{all}: the Jacobian of f at the fixed point in the tile's Krawczyk box (the only zero there of f(x) - shift - x, proved as for claim {fixed_point}) has spectral radius < λ <= 1, so the fixed point is locally asymptotically stable"
             ),
             Spec::Controllability { columns } => format!(
                 "{all}: the minor of columns ({}) of [B, AB, ..., A^(n-1)B] at the equilibrium is nonzero",

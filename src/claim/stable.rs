@@ -2,9 +2,11 @@
 //! of a fixed-point claim has spectral radius < λ ≤ 1, so the fixed point is locally
 //! asymptotically stable.
 //!
-//! **Proof (Stein).** If P ≻ 0 and λ²P − JᵀPJ ≻ 0 for every J in the interval enclosure, then
-//! ‖Jv‖_P < λ‖v‖_P for v ≠ 0, so every eigenvalue μ of J (complex eigenvector v, Hermitian form
-//! of P) has |μ| < λ. J encloses D_x f at the exact equilibrium over the tile (an exact identity
+//! **Proof (Stein).** With P = LLᵀ (L lower triangular, positive diagonal: P ≻ 0) and
+//! ‖LᵀJL⁻ᵀ‖₂ < λ for every J in the interval enclosure (tested as λ²I − MᵀM ≻ 0 for the interval
+//! matrix M = Lᵀ·J·T, T ⊇ L⁻ᵀ; equivalent to λ²P − JᵀPJ ≻ 0, but its enclosure is far tighter
+//! when P is ill-conditioned), ‖Jv‖_P < λ‖v‖_P for v ≠ 0, so every eigenvalue μ of J (complex
+//! eigenvector v, Hermitian form of P) has |μ| < λ. J encloses D_x f at the exact equilibrium over the tile (an exact identity
 //! makes it a fixed point), or over a Krawczyk box that contains the unique fixed point
 //! (re-proved in the tile).
 //!
@@ -58,6 +60,7 @@ impl Prover {
         let Spec::Stable {
             fixed_point,
             control,
+            ..
         } = &claim.spec
         else {
             return Err("not a stable claim".into());
@@ -155,13 +158,13 @@ impl TileProver for Prover {
         if jm.iter().flatten().all(|x| x.is_finite()) && linalg::spectral_radius(&jm) < 1.0 {
             if let Some((p, lam0)) = linalg::contracting_shape(&jm) {
                 let lambda = (lam0 + 0.5 * (1.0 - lam0)).min(1.0);
-                let pi = linalg::point(&p);
-                if linalg::positive_definite(&pi)
-                    && linalg::positive_definite(&linalg::stein(&pi, &j, lambda))
-                {
+                let l = linalg::cholesky_factor(&p).unwrap_or_default();
+                let lt = linalg::transpose(&linalg::point(&l));
+                let m = linalg::mul(&lt, &linalg::mul(&j, &linalg::inverse_transpose_lower(&l)));
+                if !l.is_empty() && linalg::norm_below(&m, lambda) {
                     let mut o = TileOutcome::from_covers(
                         Vec::new(),
-                        Some(json!({"P": p, "lambda": lambda, "gain": gain, "fixed_point": fp})),
+                        Some(json!({"L": l, "lambda": lambda, "gain": gain, "fixed_point": fp})),
                     );
                     o.status = Status::Certified;
                     o.split_may_help = false;
