@@ -394,3 +394,58 @@ fn stability_is_certified_inside_the_jury_region_and_refuted_beyond_it() {
     assert_eq!(status(&r, "fixed-point"), "certified");
     check_all(dir.path());
 }
+
+/// An invariant ellipsoid around the Krawczyk fixed point, on a small budget: certified and
+/// valid, and `inspect --plot` draws its cover in the state plane around the fixed point; a claim
+/// without covers is refused with one line (exit 2), not a panic.
+#[test]
+fn an_ellipsoid_around_the_krawczyk_fixed_point_is_certified_and_drawn() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(BIN)
+        .args(["prove", &model_path("mirror-2d.toml")])
+        .args([
+            "--param",
+            "alpha=0.7",
+            "--param",
+            "xs=11",
+            "--param",
+            "h=31",
+        ])
+        .args(["--param", "k=0.4", "--param", "P=0.8", "--param", "Q=0.5"])
+        .args(["--claims", "fixed-point,invariance", "--max-boxes", "2048"])
+        .args(["--quiet", "--format", "json", "--out"])
+        .arg(dir.path())
+        .output()
+        .expect("impactcert runs");
+    let report: Value = serde_json::from_slice(&out.stdout).expect("a JSON report");
+    assert_eq!(status(&report, "invariance"), "certified", "{report}");
+    let zd = report["claims"][1]["proved"]["half_widths_percent_at_least"]["zd"]
+        .as_str()
+        .and_then(|s| s.parse::<f64>().ok())
+        .unwrap_or(0.0);
+    assert!(zd > 0.05, "zd half-width {zd} % of |zd*|");
+    check_all(dir.path());
+    let cert = report["certificate"].as_str().unwrap().to_string();
+    let png = dir.path().join("invariance.png");
+    let draw = |claim: &str| {
+        Command::new(BIN)
+            .args([
+                "inspect", &cert, "--claim", claim, "--axes", "x,zd", "--plot",
+            ])
+            .arg(&png)
+            .output()
+            .expect("impactcert runs")
+    };
+    let o = draw("invariance");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::metadata(&png)
+        .map(|m| m.len() > 10_000)
+        .unwrap_or(false));
+    let o = draw("fixed-point");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("no cover to draw") && !err.contains("panicked"),
+        "{err}"
+    );
+}

@@ -690,9 +690,11 @@ impl Contraction {
         };
         let d = Data::new(p, radius, lambda);
         let what = format!("the smallest ellipsoid tried (radius {radius:.3e}, λ = {lambda:.4})");
+        // The search's first attempt had this budget (`search_with`).
+        let trial = Self::trial(budget);
         let first = Budget {
-            max_leaves: FIRST_ATTEMPT,
-            ..Self::trial(budget)
+            max_leaves: trial.max_leaves.min(FIRST_ATTEMPT),
+            ..trial
         };
         match self.cover(&d, tile, gain, first).tree.open.first() {
             // The attempt's budget is the search's own, not --max-boxes or --max-depth.
@@ -700,7 +702,8 @@ impl Contraction {
                 let why = ["max-boxes: ", "max-depth: "]
                     .iter()
                     .fold(o.reason.as_str(), |r, p| r.strip_prefix(p).unwrap_or(r));
-                format!("{what} is not proved within an attempt's {FIRST_ATTEMPT} boxes: {why}")
+                let n = first.max_leaves;
+                format!("{what} is not proved within an attempt's {n} boxes: {why}")
             }
             None => format!("{what} is proved, but not the tile's conditions (λ < 1, L triangular with a positive diagonal, the centre in the domain)"),
         }

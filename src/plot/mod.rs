@@ -112,14 +112,25 @@ fn ellipsoid_states(
     record: &Value,
     p: &[f64],
 ) -> Result<impl Fn(&[f64]) -> Vec<f64>, String> {
-    let centre: Vec<crate::model::expr::Expr> = claim["spec"]["center"]
-        .as_array()
-        .map(|a| a.iter().map(crate::model::canonical::read_expr).collect())
-        .unwrap_or_else(|| Err("an ellipsoid cover without a centre in its claim's spec".into()))?;
-    let (prog, slots) =
-        compile_function(model, &model.parameter_names(), &[], &centre).map_err(|e| e.0)?;
-    let vals = prog.eval(p, &[]);
-    let c: Vec<f64> = slots.iter().map(|s| vals[*s as usize]).collect();
+    // The centre: its expressions at p, or the midpoint of the tile's Krawczyk box.
+    let c: Vec<f64> = match record["data"]["fixed_point"]["mid"].as_array() {
+        Some(mid) if claim["spec"]["center"].is_null() => mid.iter().map(num).collect(),
+        _ => {
+            let centre: Vec<crate::model::expr::Expr> = claim["spec"]["center"]
+                .as_array()
+                .map(|a| a.iter().map(crate::model::canonical::read_expr).collect())
+                .unwrap_or_else(|| {
+                    Err("an ellipsoid cover without a centre in its claim's spec".into())
+                })?;
+            let (prog, slots) =
+                compile_function(model, &model.parameter_names(), &[], &centre).map_err(|e| e.0)?;
+            let vals = prog.eval(p, &[]);
+            slots.iter().map(|s| vals[*s as usize]).collect()
+        }
+    };
+    if c.len() != model.state.len() || c.iter().any(|x| !x.is_finite()) {
+        return Err("the ellipsoid's centre is not a point of the state space".into());
+    }
     let l: Vec<Vec<f64>> = record["data"]["L"]
         .as_array()
         .map(|rows| {
@@ -171,7 +182,9 @@ fn render<DB: DrawingBackend>(
         .y_desc(sc.axes.1)
         .draw()
         .map_err(|e| err(&e))?;
-    for (poly, letter) in sc.shapes {
+    // Leaves outside the set first: in a projection they overlap the proved ones.
+    let (outside, inside): (Vec<_>, Vec<_>) = sc.shapes.iter().partition(|(_, l)| *l == b'o');
+    for (poly, letter) in outside.into_iter().chain(inside) {
         let (c, _) = legend(*letter);
         let pts: Vec<(f64, f64)> = poly
             .iter()
@@ -276,7 +289,7 @@ pub fn draw(
             // The ellipsoid's coordinates y = Lᵀ(x − c): drawn as the states c + L⁻ᵀy at the
             // tile's middle (floating point; the picture is informative). An attraction
             // claim's target ellipsoid (its centre is the `into` claim's) is not drawn.
-            if claim["spec"]["center"].is_null() {
+            if claim["spec"]["center"].is_null() && claim["spec"]["fixed-point"].is_null() {
                 continue;
             }
             let to_state = ellipsoid_states(model, claim, record, &mid)?;
@@ -333,6 +346,12 @@ pub fn draw(
             }
         }
     }
+    if shapes.is_empty() {
+        return Err(format!(
+            "claim {}: the tile has no cover to draw in the state plane",
+            claim["name"].as_str().unwrap_or("")
+        ));
+    }
     // The window: the undecided and refuted leaves if there are any (with a wide margin), else
     // the leaves that are not `o`, with a margin; or the one asked for.
     let finite = |p: &(f64, f64)| p.0.abs() < far && p.1.abs() < far;
@@ -379,7 +398,11 @@ pub fn draw(
     };
     let status = record["status"].as_str().unwrap_or("");
     let tile_text = (0..tile.dims())
-        .map(|d| format!("{} ∈ [{}, {}]", params[d], tile.lo[d], tile.hi[d]))
+        .map(|d| {
+            let r = crate::display::range(tile.lo[d], tile.hi[d]);
+            let sep = if r.starts_with('[') { "∈" } else { "=" };
+            format!("{} {sep} {r}", params[d])
+        })
         .collect::<Vec<_>>()
         .join(", ");
     let title = format!(
