@@ -51,6 +51,19 @@ pub fn scaled_minus(s: I, a: &IMat, b: &IMat) -> IMat {
         .collect()
 }
 
+/// Lᵀ (points) and T ⊇ L⁻ᵀ for a lower-triangular L with a nonzero diagonal: the two factors
+/// of the coordinates y = Lᵀz of the norm ‖z‖_P, P = LLᵀ.
+pub fn shape_factors(l: &[Vec<f64>]) -> (IMat, IMat) {
+    (transpose(&point(l)), inverse_transpose_lower(l))
+}
+
+/// ‖J‖_P < λ for every matrix in the enclosure J, P = LLᵀ, given `shape_factors(L)`: the test
+/// ‖Lᵀ J T‖₂ < λ (equivalent to the Stein inequality λ²P − JᵀPJ ≻ 0, far tighter over
+/// intervals when P is ill-conditioned).
+pub fn contracts_in(lt: &IMat, t: &IMat, j: &IMat, lambda: f64) -> bool {
+    norm_below(&mul(lt, &mul(j, t)), lambda)
+}
+
 /// ‖M‖₂ < λ for every matrix in the enclosure M: λ²I − MᵀM is proved positive definite.
 pub fn norm_below(m: &IMat, lambda: f64) -> bool {
     let id: IMat = (0..m.len())
@@ -315,11 +328,7 @@ mod tests {
         let lam = p_norm(&p, &j);
         assert!(lam < 1.0);
         // ‖LᵀJL⁻ᵀ‖₂ = ‖J‖_P (P = LLᵀ) is proved just above λ, not below it.
-        let l = cholesky_factor(&p).unwrap();
-        let m = mul(
-            &transpose(&point(&l)),
-            &mul(&ji, &inverse_transpose_lower(&l)),
-        );
-        assert!(norm_below(&m, lam + 1e-6) && !norm_below(&m, lam - 1e-6));
+        let (lt, t) = shape_factors(&cholesky_factor(&p).unwrap());
+        assert!(contracts_in(&lt, &t, &ji, lam + 1e-6) && !contracts_in(&lt, &t, &ji, lam - 1e-6));
     }
 }

@@ -9,7 +9,7 @@
 use crate::eval::{compile, derivative, inputs, prove, show_iv, Bld, Cs, Place, Prog, S};
 use crate::fixed::{fixed_identity, periodic, Fixed};
 use crate::json::{self, Refutation};
-use crate::linalg::{inverse_transpose_lower, mat_mul, norm_below};
+use crate::linalg::{lower_factor, mat_mul, norm_below};
 use crate::model::{BOp, Con, Ex, Fn1, Model};
 use crate::num::{bound, fun, op, Dual, Iv, Num};
 use crate::tree::{decode, meets, pathname, show, split, Bx, Tree};
@@ -129,15 +129,9 @@ impl Ell {
         ensure!(d.lambda.is_some() == contracts, "schema: lambda is given exactly where f must contract");
         let ok = d.lambda.is_none_or(|l| (0.0..1.0).contains(&l)) && d.radius > 0.0 && d.radius.is_finite();
         ensure!(ok, "tile condition 0 <= λ < 1, r > 0 fails");
-        let tri = (0..n).all(|i| {
-            d.l[i][i] > 0.0 && d.l[i].iter().all(|x| x.is_finite()) && d.l[i][i + 1..].iter().all(|x| *x == 0.0)
-        });
-        ensure!(tri, "tile condition: L is not lower triangular with a positive diagonal");
-        let l: Vec<Vec<Iv>> = d.l.iter().map(|r| r.iter().map(|x| Iv::point(*x)).collect()).collect();
-        let lt = (0..n).map(|a| l.iter().map(|r| r[a].clone()).collect()).collect();
+        let (lt, t) = lower_factor(&d.l).ok_or("tile condition: L is not lower triangular with a positive diagonal")?;
         let (r2, gain_rows) = (op(BOp::Mul, &Iv::point(d.radius), &Iv::point(d.radius)), gain);
         let gain = gain_rows.concat().iter().map(|x| Iv::point(*x)).collect();
-        let t = inverse_transpose_lower(&l);
         let (half, returns, fixed_point) = (d.half_widths, d.returns, d.fixed_point);
         Ok(Ell { lt, t, r2, radius: d.radius, lambda: d.lambda, half, gain, gain_rows, returns, fixed_point })
     }

@@ -11,7 +11,7 @@ use crate::claims::{ivs, seed, Loop, Pf, ANY};
 use crate::eval::{compile, inputs, Place};
 use crate::identity::{reset, Sym};
 use crate::json::{self, Refutation, B};
-use crate::linalg::{det, inverse_transpose_lower, krawczyk, mat_mul, norm_below};
+use crate::linalg::{det, krawczyk, lower_factor, mat_mul, norm_below};
 use crate::model::{BOp, Ex, Model};
 use crate::num::{op, Dual, Iv, Num};
 use crate::tree::Bx;
@@ -274,15 +274,8 @@ impl<'m> Fixed<'m> {
                 // Stein in the coordinates of P = LLᵀ: ‖Lᵀ J L⁻ᵀ‖₂ < λ iff λ²P − JᵀPJ ≻ 0.
                 let (lm, lambda) = (d.l.clone().unwrap_or_default(), d.lambda.unwrap_or(f64::NAN));
                 ensure!(r.is_none() && lm.len() == n && lm.iter().all(|r| r.len() == n), "schema: L, or a refutation");
-                let tri = (0..n).all(|i| {
-                    lm[i][i] > 0.0 && lm[i].iter().all(|x| x.is_finite()) && lm[i][i + 1..].iter().all(|x| *x == 0.0)
-                });
-                let li: Vec<Vec<Iv>> = lm.iter().map(|r| r.iter().map(|v| Iv::point(*v)).collect()).collect();
-                let lt: Vec<Vec<Iv>> = (0..n).map(|a| li.iter().map(|r| r[a].clone()).collect()).collect();
-                let ok = tri && (0.0..=1.0).contains(&lambda) && {
-                    let g = mat_mul(&lt, &mat_mul(&j, &inverse_transpose_lower(&li)));
-                    norm_below(&g, lambda)
-                };
+                let ok = (0.0..=1.0).contains(&lambda)
+                    && lower_factor(&lm).is_some_and(|(lt, t)| norm_below(&mat_mul(&lt, &mat_mul(&j, &t)), lambda));
                 ensure!(
                     ok,
                     "Stein: λ <= 1, L lower triangular with a positive diagonal and |Lᵀ J L⁻ᵀ|_2 < λ not all proved"

@@ -40,6 +40,22 @@ pub fn inverse_transpose_lower(l: &[Vec<Iv>]) -> Vec<Vec<Iv>> {
     (0..n).map(|i| cols.iter().map(|c| c[i].clone()).collect()).collect()
 }
 
+/// For a square binary64 L, lower triangular with a positive finite diagonal and finite entries
+/// (so P = LLᵀ ≻ 0 needs no proof): Lᵀ as points and T ⊇ L⁻ᵀ; `None` otherwise.
+#[allow(clippy::type_complexity)]
+pub fn lower_factor(l: &[Vec<f64>]) -> Option<(Vec<Vec<Iv>>, Vec<Vec<Iv>>)> {
+    let n = l.len();
+    let tri = (0..n).all(|i| {
+        l[i].len() == n
+            && l[i][i] > 0.0
+            && l[i].iter().all(|x| x.is_finite())
+            && l[i][i + 1..].iter().all(|x| *x == 0.0)
+    });
+    let li: Vec<Vec<Iv>> = l.iter().map(|r| r.iter().map(|x| Iv::point(*x)).collect()).collect();
+    let lt = (0..n).map(|a| li.iter().map(|r| r[a].clone()).collect()).collect();
+    tri.then(|| (lt, inverse_transpose_lower(&li)))
+}
+
 /// ‖M‖₂ < λ for every matrix in the enclosure M: λ²I − MᵀM certainly positive definite.
 pub fn norm_below(m: &[Vec<Iv>], lambda: f64) -> bool {
     let l2 = op(BOp::Mul, &Iv::point(lambda), &Iv::point(lambda));

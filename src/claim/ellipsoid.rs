@@ -76,8 +76,7 @@ pub struct Data {
 impl Data {
     /// The ellipsoid of factor L, radius r and factor λ.
     pub fn new(l: Vec<Vec<f64>>, radius: f64, lambda: f64) -> Data {
-        let t = linalg::inverse_transpose_lower(&l);
-        let lt = linalg::transpose(&linalg::point(&l));
+        let (lt, t) = linalg::shape_factors(&l);
         Data {
             l,
             radius,
@@ -132,10 +131,7 @@ impl Data {
 
     /// ‖Lᵀ J L⁻ᵀ‖₂ < λ for every J in the enclosure.
     pub fn contracts(&self, j: &IMat) -> bool {
-        linalg::norm_below(
-            &linalg::mul(&self.lt, &linalg::mul(j, &self.t)),
-            self.lambda,
-        )
+        linalg::contracts_in(&self.lt, &self.t, j, self.lambda)
     }
 }
 

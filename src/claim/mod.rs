@@ -442,14 +442,10 @@ impl Spec {
             "attraction" => {
                 only(t, &key, &["kind", "set", "into", "refute"])?;
                 let into = get_str(t, &key, "into")?;
-                match model
-                    .claim(&into)
-                    .map(|c| c.settings.get("kind").and_then(|k| k.as_str()))
-                {
-                    Some(Some("contraction"))
-                        if model
-                            .claim(&into)
-                            .is_some_and(|c| !c.settings.contains_key("fixed-point")) => {}
+                match model.claim(&into).map(|c| &c.settings) {
+                    Some(s)
+                        if s.get("kind").and_then(|k| k.as_str()) == Some("contraction")
+                            && !s.contains_key("fixed-point") => {}
                     _ => {
                         return Err(merr(
                             &format!("{key}.into"),

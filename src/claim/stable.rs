@@ -159,9 +159,8 @@ impl TileProver for Prover {
             if let Some((p, lam0)) = linalg::contracting_shape(&jm) {
                 let lambda = (lam0 + 0.5 * (1.0 - lam0)).min(1.0);
                 let l = linalg::cholesky_factor(&p).unwrap_or_default();
-                let lt = linalg::transpose(&linalg::point(&l));
-                let m = linalg::mul(&lt, &linalg::mul(&j, &linalg::inverse_transpose_lower(&l)));
-                if !l.is_empty() && linalg::norm_below(&m, lambda) {
+                let (lt, t) = linalg::shape_factors(&l);
+                if !l.is_empty() && linalg::contracts_in(&lt, &t, &j, lambda) {
                     let mut o = TileOutcome::from_covers(
                         Vec::new(),
                         Some(json!({"L": l, "lambda": lambda, "gain": gain, "fixed_point": fp})),
