@@ -322,13 +322,17 @@ fn the_jacobian_at_the_one_juggle_is_the_closed_form() {
     }
 }
 
-/// Runs `impactcert prove` on the seed's task with the given gains (each a value or a range)
-/// for the claims fixed-point and stable: the exit code and the JSON report.
-fn prove(dir: &Path, k: &str, p: &str, q: &str) -> (i32, Value) {
+/// Runs `impactcert prove` on the seed's task with the given gains (each a value or a range),
+/// claims and further options: the exit code and the JSON report.
+fn prove_with(
+    dir: &Path,
+    (k, p, q): (&str, &str, &str),
+    claims: &str,
+    extra: &[&str],
+) -> (i32, Value) {
     let out = Command::new(BIN)
+        .args(["prove", &model_path("mirror-2d.toml")])
         .args([
-            "prove",
-            &model_path("mirror-2d.toml"),
             "--param",
             "alpha=0.7",
             "--param",
@@ -345,16 +349,10 @@ fn prove(dir: &Path, k: &str, p: &str, q: &str) -> (i32, Value) {
             &format!("Q={q}"),
         ])
         .args([
-            "--claims",
-            "fixed-point,stable",
-            "--max-tiles",
-            "64",
-            "--jobs",
-            "1",
-            "--quiet",
+            "--claims", claims, "--jobs", "1", "--quiet", "--format", "json", "--out",
         ])
-        .args(["--format", "json", "--out"])
         .arg(dir)
+        .args(extra)
         .output()
         .expect("impactcert runs");
     let stderr = String::from_utf8_lossy(&out.stderr);
@@ -362,6 +360,11 @@ fn prove(dir: &Path, k: &str, p: &str, q: &str) -> (i32, Value) {
     let report: Value = serde_json::from_slice(&out.stdout)
         .unwrap_or_else(|e| panic!("report is not JSON ({e}): {stderr}"));
     (out.status.code().unwrap_or(-1), report)
+}
+
+/// The claims fixed-point and stable at the given gains (at most 64 tiles).
+fn prove(dir: &Path, k: &str, p: &str, q: &str) -> (i32, Value) {
+    prove_with(dir, (k, p, q), "fixed-point,stable", &["--max-tiles", "64"])
 }
 
 fn status<'a>(report: &'a Value, claim: &str) -> &'a str {
@@ -401,23 +404,12 @@ fn stability_is_certified_inside_the_jury_region_and_refuted_beyond_it() {
 #[test]
 fn an_ellipsoid_around_the_krawczyk_fixed_point_is_certified_and_drawn() {
     let dir = tempfile::tempdir().unwrap();
-    let out = Command::new(BIN)
-        .args(["prove", &model_path("mirror-2d.toml")])
-        .args([
-            "--param",
-            "alpha=0.7",
-            "--param",
-            "xs=11",
-            "--param",
-            "h=31",
-        ])
-        .args(["--param", "k=0.4", "--param", "P=0.8", "--param", "Q=0.5"])
-        .args(["--claims", "fixed-point,invariance", "--max-boxes", "2048"])
-        .args(["--quiet", "--format", "json", "--out"])
-        .arg(dir.path())
-        .output()
-        .expect("impactcert runs");
-    let report: Value = serde_json::from_slice(&out.stdout).expect("a JSON report");
+    let (_, report) = prove_with(
+        dir.path(),
+        ("0.4", "0.8", "0.5"),
+        "fixed-point,invariance",
+        &["--max-boxes", "2048"],
+    );
     assert_eq!(status(&report, "invariance"), "certified", "{report}");
     let zd = report["claims"][1]["proved"]["half_widths_percent_at_least"]["zd"]
         .as_str()
