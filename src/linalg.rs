@@ -259,6 +259,15 @@ pub fn spectral_radius(a: &[Vec<f64>]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The largest singular value ‖A‖₂ of a float matrix (an estimate).
+pub fn norm2_estimate(a: &[Vec<f64>]) -> f64 {
+    to_na(a)
+        .singular_values()
+        .iter()
+        .copied()
+        .fold(0.0, f64::max)
+}
+
 /// sqrt(max eig(P⁻¹ JᵀPJ)) = ‖J‖_P for a float matrix (an estimate).
 pub fn p_norm(p: &[Vec<f64>], j: &[Vec<f64>]) -> f64 {
     let (pm, jm) = (to_na(p), to_na(j));

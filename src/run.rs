@@ -25,7 +25,7 @@ pub fn with_dependencies(all: &[Claim], names: &[String]) -> Vec<String> {
                 continue;
             }
             let dep = match &c.spec {
-                Spec::Attraction { into, .. } => Some(into.as_str()),
+                Spec::Attraction { into, .. } | Spec::Basin { into, .. } => Some(into.as_str()),
                 Spec::Stable { fixed_point, .. } => Some(fixed_point.as_str()),
                 _ => None,
             };

@@ -1311,6 +1311,9 @@ fn puck_at_the_seed_experiment() {
         "31",
         "--poles",
         "0.2,0.3,0.4,0.5",
+        // The basin (claim attraction) has its own test, tests/basin.rs.
+        "--claims",
+        "fixed-point,controllability,spectrum,invariance,containment",
         "--format",
         "json",
         "-q",

@@ -93,6 +93,7 @@ struct Ell {
     lt: Vec<Vec<Iv>>,
     t: Vec<Vec<Iv>>,
     r2: Iv,
+    img_r2: Iv,
     radius: f64,
     lambda: Option<f64>,
     half: Option<Vec<f64>>,
@@ -133,7 +134,17 @@ impl Ell {
         let (r2, gain_rows) = (op(BOp::Mul, &Iv::point(d.radius), &Iv::point(d.radius)), gain);
         let gain = gain_rows.concat().iter().map(|x| Iv::point(*x)).collect();
         let (half, returns, fixed_point) = (d.half_widths, d.returns, d.fixed_point);
-        Ok(Ell { lt, t, r2, radius: d.radius, lambda: d.lambda, half, gain, gain_rows, returns, fixed_point })
+        let img_r2 = r2.clone();
+        Ok(Ell { lt, t, r2, img_r2, radius: d.radius, lambda: d.lambda, half, gain, gain_rows, returns, fixed_point })
+    }
+    /// A basin's shell: the ellipsoid of factor L and radius r whose image must lie in the ball
+    /// of radius `image`, with the gain of `of`.
+    fn shell(l: &[Vec<f64>], radius: f64, image: f64, half: Option<Vec<f64>>, of: &Ell) -> R<Ell> {
+        let (lt, t) = lower_factor(l).ok_or("tile condition: L is not lower triangular with a positive diagonal")?;
+        let sq = |x: f64| op(BOp::Mul, &Iv::point(x), &Iv::point(x));
+        let (gain, gain_rows) = (of.gain.clone(), of.gain_rows.clone());
+        let (r2, img_r2, lambda, returns, fixed_point) = (sq(radius), sq(image), None, None, None);
+        Ok(Ell { lt, t, r2, img_r2, radius, lambda, half, gain, gain_rows, returns, fixed_point })
     }
     /// ‖y‖² − r² for ellipsoid coordinates y.
     fn ball(&self, y: &[Iv]) -> Iv {
@@ -342,7 +353,9 @@ impl<'m> Contr<'m> {
                 let dy = y.iter().zip(&ym).map(|(a, b)| op(BOp::Sub, a, b)).collect();
                 let (lz, gy) = (mat_mul(&e.lt, &col(fz)).concat(), mat_mul(&g, &col(dy)).concat());
                 let img: Vec<Iv> = lz.iter().zip(&gy).map(|(a, b)| op(BOp::Add, a, b)).collect();
-                ensure!(e.ball(&img).neg(false), "c: the image is not certainly in the ellipsoid (mean-value form)");
+                let sq = img.iter().fold(Iv::int(0), |s, v| op(BOp::Add, &s, &op(BOp::Mul, v, v)));
+                let out = op(BOp::Sub, &sq, &e.img_r2);
+                ensure!(out.neg(false), "c: the image is not certainly in the ellipsoid (mean-value form)");
                 Ok(())
             };
             let at =
@@ -398,6 +411,7 @@ enum Kind<'m> {
     Invariance,
     Contraction(Box<Contr<'m>>),
     Attraction { into: Box<Contr<'m>>, refute: Option<Vec<usize>> },
+    Basin { into: Box<Contr<'m>>, shells: Box<Contr<'m>> },
     Fixed(Box<Fixed<'m>>),
 }
 
@@ -433,6 +447,25 @@ struct BoxSpec {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
+struct BasinSpec {
+    into: String,
+}
+
+/// A basin tile's data: the shells' shape L, their radii R₀ > … > R_N, N, the half-widths of
+/// the outermost, and the contracting ellipsoid's data.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BasinData {
+    #[serde(rename = "L")]
+    l: Vec<Vec<f64>>,
+    radii: Vec<f64>,
+    returns: usize,
+    half_widths: Vec<f64>,
+    into: Box<RawValue>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
 struct PeakSpec {
     along: String,
     at: Ex,
@@ -463,6 +496,16 @@ pub fn read<'m>(m: &'m Model, j: &'m json::Claim, all: &'m [json::Claim]) -> R<C
         kind: Kind::Invariance,
         fig,
     };
+    if kind == "basin" {
+        let s: BasinSpec = json::read(&j.spec, "spec")?;
+        let t = all.iter().find(|x| x.name == s.into && x.kind == "contraction");
+        let t = t.ok_or(format!("into: the contraction claim {} is not in this certificate", s.into))?;
+        let into = Contr::read(m, &s.into, &t.spec, true, all)?;
+        ensure!(matches!(into.center, Center::Exact(..)), "into: a basin's ellipsoid has an exact centre");
+        let shells = Box::new(Contr::read(m, &s.into, &t.spec, false, all)?);
+        c.kind = Kind::Basin { into: Box::new(into), shells };
+        return Ok(c);
+    }
     if kind == "contraction" || kind == "ellipsoid-invariance" {
         c.kind = Kind::Contraction(Box::new(Contr::read(m, &c.name, &j.spec, kind == "contraction", all)?));
         return Ok(c);
@@ -558,6 +601,10 @@ impl<'m> Claim<'m> {
             Kind::Attraction { into, .. } => {
                 format!("{ANY}: every orbit of f from the set {set} enters the contracting ellipsoid of claim {} within N returns", into.name)
             }
+            Kind::Basin { into, .. } => {
+                let i = &into.name;
+                format!("{ANY}: every orbit of f from the part K in the domain of the ellipsoid {{x : |Lᵀ(x - c)|_2 <= R}}, c the centre of claim {i}, enters the contracting ellipsoid of claim {i} within N returns, each in its branch with the branch's conditions met, and so converges to c")
+            }
         }
     }
 
@@ -565,6 +612,7 @@ impl<'m> Claim<'m> {
     /// majorants at the peak and their slopes; the contraction's fixed center and affine domain.
     pub fn identities(&self) -> R<Vec<String>> {
         let (m, name, mut out) = (self.m, &self.name, Vec::new());
+        // A basin rests on the identities of its contraction claim, proved in that claim's block.
         if let Kind::Contraction(c) = &self.kind {
             return c.identities(m);
         }
@@ -660,6 +708,9 @@ impl<'m> Claim<'m> {
     /// Checks one tile for its status s (0 certified, 1 refuted, 2 undecided).
     fn tile(&mut self, p: &Bx, rec: &json::Tile, s: usize) -> R<()> {
         let m = self.m;
+        if let Kind::Basin { into, shells } = &mut self.kind {
+            return basin_tile(m, into, shells, p, rec, s, &mut self.fig);
+        }
         let (first, letters, n) = match &self.kind {
             Kind::Decrease { peak, .. } => (0, if peak.is_some() { "obmxr" } else { "obxr" }, self.places.len()),
             Kind::Invariance => (0, "obxr", self.places.len()),
@@ -934,4 +985,58 @@ impl<'m> Claim<'m> {
         }
         Ok(())
     }
+}
+
+/// A basin tile: the contracting ellipsoid E re-proved (cover 0); shell k (cover k) proved
+/// mapped into the ball of the next radius by the `ellipsoid-invariance` rule; the innermost
+/// ball inside E: ‖L_Eᵀ T‖₂ < r_E/R_N, T ⊇ L⁻ᵀ. An undecided tile claims nothing.
+fn basin_tile(
+    m: &Model,
+    into: &mut Contr,
+    shells: &mut Contr,
+    p: &Bx,
+    rec: &json::Tile,
+    s: usize,
+    fig: &mut Figures,
+) -> R<()> {
+    match s {
+        2 => return Ok(()),
+        1 => return Err("a basin is never refuted".into()),
+        _ => {}
+    }
+    let d: BasinData = json::read(rec.data.as_deref().ok_or("tile condition: no tile data")?, "tile data")?;
+    let e = Ell::read(Some(&d.into), m, into.closed, false, true)?;
+    let n = d.radii.len();
+    let ok =
+        (2..=65).contains(&n) && d.returns == n - 1 && rec.covers.len() == n && d.half_widths.len() == m.state.len();
+    ensure!(ok, "schema: radii, returns, covers, half_widths");
+    ensure!(d.radii.iter().all(|r| r.is_finite() && *r > 0.0), "tile condition: the radii are not positive");
+    let mut cv = Vec::new();
+    for (k, j) in rec.covers.iter().enumerate() {
+        let name = if k == 0 { "ellipsoid" } else { "shell" };
+        ensure!(j.place == name && j.ranks.is_none(), "cover {k}: place {} is not {name}", j.place);
+        let tree = decode(&j.root.0, &j.tree, "oc")?;
+        cv.push(Cover { place: None, root: j.root.0.clone(), tree });
+    }
+    let ext = match &m.eq {
+        _ if !e.gain.is_empty() => e.gain.clone(),
+        Some(q) if !m.inputs.is_empty() => Pf::new(m, &[], &q.input.iter().collect::<Vec<_>>())?.eval(&ivs(p)),
+        _ => Vec::new(),
+    };
+    into.cover(&cv[0], p, &e, &ext)?;
+    for k in 1..n {
+        let half = (k == 1).then(|| d.half_widths.clone());
+        let shell = Ell::shell(&d.l, d.radii[k - 1], d.radii[k], half, &e)?;
+        shells.cover(&cv[k], p, &shell, &ext).map_err(|err| format!("shell {k}: {err}"))?;
+    }
+    let (_, t) = lower_factor(&d.l).ok_or("tile condition: L is not lower triangular with a positive diagonal")?;
+    let ratio = op(BOp::Div, &Iv::point(e.radius), &Iv::point(d.radii[n - 1])).outer()[0];
+    ensure!(
+        norm_below(&mat_mul(&e.lt, &t), ratio),
+        "tile condition: the innermost shell is not proved inside the contracting ellipsoid"
+    );
+    fig.3 = Some(fig.3.unwrap_or(0).max(d.returns as u32));
+    let least = fig.5.take().unwrap_or_else(|| d.half_widths.clone());
+    fig.5 = Some(least.iter().zip(&d.half_widths).map(|(a, b)| a.min(*b)).collect());
+    Ok(())
 }

@@ -67,6 +67,9 @@ pub struct Data {
     pub l: Vec<Vec<f64>>,
     /// The radius.
     pub radius: f64,
+    /// The radius of the ball the image must lie in (`ellipsoid-invariance`: the radius; a
+    /// basin's shell: the next shell's).
+    pub image_radius: f64,
     /// The contraction factor.
     pub lambda: f64,
     lt: IMat,
@@ -76,10 +79,16 @@ pub struct Data {
 impl Data {
     /// The ellipsoid of factor L, radius r and factor λ.
     pub fn new(l: Vec<Vec<f64>>, radius: f64, lambda: f64) -> Data {
+        Data::shell(l, radius, radius, lambda)
+    }
+
+    /// The ellipsoid of factor L and radius r whose image must lie in radius `image_radius`.
+    pub fn shell(l: Vec<Vec<f64>>, radius: f64, image_radius: f64, lambda: f64) -> Data {
         let (lt, t) = linalg::shape_factors(&l);
         Data {
             l,
             radius,
+            image_radius,
             lambda,
             lt,
             t,
@@ -129,6 +138,11 @@ impl Data {
             .collect()
     }
 
+    /// Lᵀ (points) and T ⊇ L⁻ᵀ.
+    pub fn factors(&self) -> (&IMat, &IMat) {
+        (&self.lt, &self.t)
+    }
+
     /// ‖Lᵀ J L⁻ᵀ‖₂ < λ for every J in the enclosure.
     pub fn contracts(&self, j: &IMat) -> bool {
         linalg::contracts_in(&self.lt, &self.t, j, self.lambda)
@@ -136,7 +150,7 @@ impl Data {
 }
 
 /// ‖y‖₂², enclosed.
-fn norm2(y: &[I]) -> I {
+pub fn norm2(y: &[I]) -> I {
     y.iter().fold(pt(0.0), |s, v| s + v.sqr())
 }
 
@@ -259,7 +273,7 @@ impl Contraction {
 
     /// The Krawczyk data of the centre on the tile (a fixed-point claim's box), or `None` for
     /// an exact centre; `Some(None)` when the box is not found.
-    fn center_data(&self, tile: &Boxd, gain: Option<&[Vec<f64>]>) -> Option<Option<Value>> {
+    pub fn center_data(&self, tile: &Boxd, gain: Option<&[Vec<f64>]>) -> Option<Option<Value>> {
         match &self.center {
             CenterEval::Exact(_) => None,
             CenterEval::Krawczyk(fp) => Some(fp.krawczyk_with(gain, tile).map(|(d, _)| d)),
@@ -419,7 +433,7 @@ impl Contraction {
             .zip(&m)
             .map(|(a, row)| row.iter().zip(&dy).fold(*a, |s, (mk, dk)| s + *mk * *dk))
             .collect();
-        let r2 = pt(d.radius) * pt(d.radius);
+        let r2 = pt(d.image_radius) * pt(d.image_radius);
         norm2(&image).sup() <= r2.inf()
     }
 
@@ -604,13 +618,29 @@ impl Contraction {
         budget: Budget,
         radius: Radius,
     ) -> Option<(Data, CoverRecord)> {
+        let make = |r: f64| Data::new(p.to_vec(), r, lambda);
+        let first = self.first_radius(p, tile, gain)?;
+        self.search_radius(&make, first, tile, gain, budget, radius)
+    }
+
+    /// The largest radius r from `first` on at which the cover of the ellipsoid `make(r)`
+    /// proves (or `first` only, for `Radius::First`).
+    pub fn search_radius(
+        &self,
+        make: &dyn Fn(f64) -> Data,
+        first: f64,
+        tile: &Boxd,
+        gain: Option<&[Vec<f64>]>,
+        budget: Budget,
+        radius: Radius,
+    ) -> Option<(Data, CoverRecord)> {
         let trial = Self::trial(budget);
         // An attempt may use 2ⁿ⁺² times the leaves of the last proved cover (at least 256; a
         // radius twice as large needs up to 2ⁿ times the boxes of the same size): a failing one
         // is cut short long before the trial budget.
         let grown = 4u64 << self.n.min(16);
         let attempt = |r: f64, last: Option<&(Data, CoverRecord)>| -> Option<(Data, CoverRecord)> {
-            let d = Data::new(p.to_vec(), r, lambda);
+            let d = make(r);
             let used = last.map_or(FIRST_ATTEMPT, |(_, c)| grown * c.tree.leaves.len() as u64);
             let limit = Budget {
                 max_leaves: trial.max_leaves.min(used.max(256)),
@@ -622,7 +652,7 @@ impl Contraction {
         // Double until a cover fails, then bisect geometrically four times: the radius found is
         // within a factor 2^(1/16) (4.4 %) of the largest the covers prove.
         const GROWTH: f64 = 2.0;
-        let mut r = self.first_radius(p, tile, gain)?;
+        let mut r = first;
         if radius == Radius::First {
             return attempt(r, None);
         }
@@ -656,7 +686,7 @@ impl Contraction {
 
     /// The budget of one attempted cover: a quarter of `--max-boxes` (at least the first
     /// attempt's), depth at most 40.
-    fn trial(budget: Budget) -> Budget {
+    pub fn trial(budget: Budget) -> Budget {
         Budget {
             max_depth: budget.max_depth.min(40),
             max_leaves: (budget.max_leaves / 4).max(FIRST_ATTEMPT.min(budget.max_leaves)),

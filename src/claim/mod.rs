@@ -5,6 +5,7 @@
 //! certified, refuted (a certified counterexample), or undecided with the reason.
 
 pub mod attraction;
+pub mod basin;
 pub mod controllability;
 pub mod decrease;
 pub mod ellipsoid;
@@ -143,6 +144,14 @@ pub enum Spec {
         places: Vec<Place>,
         /// How to refute it.
         refute: Option<Refute>,
+    },
+    /// Every orbit from a larger ellipsoid of the same shape enters a contraction claim's
+    /// ellipsoid within N returns.
+    Basin {
+        /// The contraction claim.
+        into: String,
+        /// Its loop.
+        control: Loop,
     },
     /// A fixed point.
     FixedPoint(FixedPoint),
@@ -439,6 +448,23 @@ impl Spec {
                     contracts: kind == "contraction",
                 })
             }
+            "basin" => {
+                only(t, &key, &["kind", "into"])?;
+                let into = get_str(t, &key, "into")?;
+                let target = model.claim(&into).map(|c| &c.settings);
+                let Some(s) = target
+                    .filter(|s| s.get("kind").and_then(|k| k.as_str()) == Some("contraction"))
+                else {
+                    return Err(merr(
+                        &format!("{key}.into"),
+                        format!("'{into}' is not a contraction claim"),
+                    ));
+                };
+                Ok(Spec::Basin {
+                    into: into.clone(),
+                    control: control(s, &format!("claims.{into}"), model)?,
+                })
+            }
             "attraction" => {
                 only(t, &key, &["kind", "set", "into", "refute"])?;
                 let into = get_str(t, &key, "into")?;
@@ -607,6 +633,7 @@ impl Spec {
             } => "contraction",
             Spec::Contraction { .. } => "ellipsoid-invariance",
             Spec::Attraction { .. } => "attraction",
+            Spec::Basin { .. } => "basin",
             Spec::FixedPoint(_) => "fixed-point",
             Spec::Stable { .. } => "stable",
             Spec::Controllability { .. } => "controllability",
@@ -697,6 +724,7 @@ impl Claim {
                     "branches": r.branches, "seed": r.seed.iter().map(e).collect::<Vec<_>>(),
                 })),
             }),
+            Spec::Basin { into, .. } => json!({"into": into}),
             Spec::FixedPoint(FixedPoint::Exact { state, input }) => json!({
                 "at": {"state": state.iter().map(e).collect::<Vec<_>>(), "input": input.iter().map(e).collect::<Vec<_>>()},
             }),
@@ -742,6 +770,9 @@ impl Claim {
             Spec::Attraction { set, into, .. } => {
                 format!("{all}: every orbit of f from the set {set} enters the contracting ellipsoid of claim {into} within N returns")
             }
+            Spec::Basin { into, .. } => format!(
+                "{all}: every orbit of f from the part K in the domain of the ellipsoid {{x : |Lᵀ(x - c)|_2 <= R}}, c the centre of claim {into}, enters the contracting ellipsoid of claim {into} within N returns, each in its branch with the branch's conditions met, and so converges to c"
+            ),
             Spec::FixedPoint(FixedPoint::Exact { state, input }) => format!(
                 "x* = ({}) is a fixed point for the input u* = ({}): f(x*, u*) = x* for every parameter value where both sides are defined (exact identity)",
                 infix_list(state),
@@ -911,6 +942,11 @@ impl Claim {
             Spec::Invariance { .. } => Box::new(invariance::Prover::new(model, self)?),
             Spec::Contraction { .. } => Box::new(ellipsoid::Prover::new(model, self, claims)?),
             Spec::Attraction { .. } => Box::new(attraction::Prover::new(model, self, claims)?),
+            Spec::Basin { into, .. } => Box::new(basin::Prover::new(
+                model,
+                Claim::find(claims, into).ok_or("no such contraction claim")?,
+                claims,
+            )?),
             Spec::FixedPoint(_) => Box::new(orbit::FixedPointProver::new(model, self)?),
             Spec::Stable { .. } => Box::new(stable::Prover::new(model, self, claims)?),
             Spec::Controllability { .. } => Box::new(controllability::Prover::new(model, self)?),
@@ -925,6 +961,9 @@ impl Claim {
                 control: Loop::Closed,
                 ..
             } | Spec::Stable {
+                control: Loop::Closed,
+                ..
+            } | Spec::Basin {
                 control: Loop::Closed,
                 ..
             } | Spec::FixedPoint(FixedPoint::Krawczyk {

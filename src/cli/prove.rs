@@ -80,6 +80,7 @@ pub fn execute(
     req: &Request,
     args: &RunArgs,
     extra: serde_json::Value,
+    headlines: &[report::Headline],
 ) -> Result<i32, Error> {
     let all = crate::claim::Claim::all(model).map_err(|e| Error::input(e.to_string()))?;
     for n in &req.claims {
@@ -171,6 +172,7 @@ pub fn execute(
         path.as_deref(),
         args.format,
         extra,
+        headlines,
     ));
     Ok(report::exit_code(&outcome))
 }
@@ -187,7 +189,7 @@ pub fn run(a: &ProveArgs) -> Result<i32, Error> {
     let req = a
         .run
         .request(params, common::claim_list(a.claims.as_deref()), None)?;
-    execute(&model, &req, &a.run, serde_json::Value::Null)
+    execute(&model, &req, &a.run, serde_json::Value::Null, &[])
 }
 
 /// Arguments of `bench`.

@@ -49,6 +49,10 @@ pub struct PuckArgs {
         allow_hyphen_values = true
     )]
     pub poles: String,
+    /// Comma-separated claims: fixed-point, controllability, spectrum, invariance,
+    /// containment, attraction (default all; a claim stated in terms of another brings it).
+    #[arg(long, value_name = "LIST")]
+    pub claims: Option<String>,
     /// The u* of the fixed-point claim.
     #[arg(long, value_enum, default_value_t = UStar::Derived)]
     pub u_star: UStar,
@@ -151,8 +155,17 @@ pub fn run(a: &PuckArgs) -> Result<i32, Error> {
         "poles": pole_array, "eigenvector_condition": placed.eigenvector_condition,
         "outer_estimate_zd_percent": outer.0, "outer_estimate_limited_by": outer.1,
     });
-    let req = a.run.request(params.clone(), Vec::new(), Some(gain))?;
-    let code = execute(&m, &req, &a.run, informative)?;
+    let req = a.run.request(
+        params.clone(),
+        common::claim_list(a.claims.as_deref()),
+        Some(gain),
+    )?;
+    // The figures issue 13 names: the invariant ellipsoid's and the basin's ż half-widths.
+    let headlines = [
+        ("zdot_halfwidth_percent", "invariance", "zd"),
+        ("attraction_halfwidth_percent", "attraction", "zd"),
+    ];
+    let code = execute(&m, &req, &a.run, informative, &headlines)?;
     if a.alpha_range.is_some() || a.x_range.is_some() || a.apex_range.is_some() {
         let range = |r: &Option<String>, d: usize, what: &str| -> Result<(f64, f64), Error> {
             match r {
@@ -170,7 +183,7 @@ pub fn run(a: &PuckArgs) -> Result<i32, Error> {
         ];
         let bx = common::parameter_box(&m, &settings)?;
         let req = a.run.request(bx, vec!["controllability".into()], None)?;
-        let c2 = execute(&m, &req, &a.run, Value::Null)?;
+        let c2 = execute(&m, &req, &a.run, Value::Null, &[])?;
         return Ok(code.max(c2));
     }
     Ok(code)

@@ -120,7 +120,7 @@ pub fn figures(model: &Model, r: &ClaimResult) -> (Vec<String>, Value) {
                 j.insert("loss_at_least".into(), json!(display::lower(-sup)));
             }
         }
-        "contraction" | "ellipsoid-invariance" | "attraction" => {
+        kind @ ("contraction" | "ellipsoid-invariance" | "attraction" | "basin") => {
             let lam = data
                 .iter()
                 .filter_map(|d| num(d, "lambda"))
@@ -142,7 +142,12 @@ pub fn figures(model: &Model, r: &ClaimResult) -> (Vec<String>, Value) {
                 .iter()
                 .filter_map(|d| d.get("returns").and_then(|x| x.as_u64()))
                 .max();
-            if let Some(n) = n {
+            if let (Some(n), "basin") = (n, kind) {
+                text.push(format!(
+                    "every orbit from it enters the contracting ellipsoid within {n} returns"
+                ));
+                j.insert("returns_at_most".into(), json!(n));
+            } else if let Some(n) = n {
                 text.push(format!("every orbit enters it within {n} returns"));
                 j.insert("returns_at_most".into(), json!(n));
             }
@@ -173,7 +178,13 @@ fn half_widths(
     j: &mut serde_json::Map<String, Value>,
 ) {
     // An exact centre is a function of the parameters; a fixed-point claim's is its box.
-    let exact = crate::claim::ellipsoid::Contraction::new(model, &r.claim, &[]).ok();
+    // A basin's centre is its contraction claim's.
+    let claims = crate::claim::Claim::all(model).unwrap_or_default();
+    let own = match &r.claim.spec {
+        crate::claim::Spec::Basin { into, .. } => crate::claim::Claim::find(&claims, into),
+        _ => Some(&r.claim),
+    };
+    let exact = own.and_then(|c| crate::claim::ellipsoid::Contraction::new(model, c, &[]).ok());
     let n = model.state.len();
     let pt =
         |x: f64| crate::eval::scalar::I::try_from((x, x)).unwrap_or(crate::eval::scalar::I::EMPTY);
@@ -244,6 +255,10 @@ fn function_name(r: &ClaimResult) -> String {
     }
 }
 
+/// A figure the JSON summary repeats at its top level: (key, claim, state variable) — the
+/// claim's proved half-width of its ellipsoid along the variable, in % of the centre's.
+pub type Headline = (&'static str, &'static str, &'static str);
+
 /// The line "NAME: certified on …, undecided on … (reason; raise --flag), refuted on …".
 pub fn outcome_line(model: &Model, r: &ClaimResult) -> String {
     let mut parts = Vec::new();
@@ -291,6 +306,7 @@ pub fn render(
     certificate: Option<&std::path::Path>,
     format: Format,
     extra: Value,
+    headlines: &[Headline],
 ) -> String {
     match format {
         Format::Json => {
@@ -322,11 +338,18 @@ pub fn render(
                     })
                 })
                 .collect();
-            let v = json!({
+            let mut v = json!({
                 "model": model.name, "parameters": params.to_json(), "claims": claims,
                 "certificate": certificate.map(|p| p.display().to_string()),
                 "exit_code": exit_code(out), "informative": extra,
             });
+            for (key, claim, var) in headlines {
+                let at = claims.iter().find(|c| c["name"] == *claim);
+                let pct = at.map(|c| c["proved"]["half_widths_percent_at_least"][*var].clone());
+                if let Some(p) = pct.filter(|p| !p.is_null()) {
+                    v[*key] = p;
+                }
+            }
             format!("{}\n", serde_json::to_string_pretty(&v).unwrap_or_default())
         }
         Format::Text => {

@@ -98,5 +98,5 @@ pub fn run(a: &VerifyArgs) -> Result<i32, Error> {
     let req = a
         .run
         .request(params, common::claim_list(a.claims.as_deref()), None)?;
-    execute(&m, &req, &a.run, serde_json::Value::Null)
+    execute(&m, &req, &a.run, serde_json::Value::Null, &[])
 }

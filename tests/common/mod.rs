@@ -1,3 +1,4 @@
+#![allow(dead_code)]
 //! Helpers shared by the tests that compare a model file with an independent simulation.
 
 use impactcert::model::Model;
