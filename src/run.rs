@@ -13,8 +13,9 @@ use crate::tiling::{self, TileBudget, Tiling};
 use serde_json::{json, Value};
 use std::time::Instant;
 
-/// The claims named with those they are stated in terms of (an attraction claim's
-/// contraction, a stable claim's fixed point), in the model's order: a certificate carries them
+/// The claims named with those they are stated in terms of (an attraction or basin claim's
+/// contraction, a stable claim's or a Krawczyk-centred ellipsoid's fixed point), in the model's
+/// order: a certificate carries them
 /// so that its claims can be checked.
 pub fn with_dependencies(all: &[Claim], names: &[String]) -> Vec<String> {
     let mut want: Vec<&str> = names.iter().map(String::as_str).collect();
@@ -27,6 +28,10 @@ pub fn with_dependencies(all: &[Claim], names: &[String]) -> Vec<String> {
             let dep = match &c.spec {
                 Spec::Attraction { into, .. } | Spec::Basin { into, .. } => Some(into.as_str()),
                 Spec::Stable { fixed_point, .. } => Some(fixed_point.as_str()),
+                Spec::Contraction {
+                    center: crate::claim::Center::FixedPoint(f),
+                    ..
+                } => Some(f.as_str()),
                 _ => None,
             };
             if let Some(d) = dep.filter(|d| !want.contains(d)) {
@@ -215,6 +220,28 @@ pub fn run(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A claim's certificate carries every claim it rests on, transitively: the planar mirror
+    /// law's basin needs its contracting ellipsoid, and that ellipsoid's Krawczyk centre needs
+    /// the fixed-point claim (without it the checker rejected the certificate).
+    #[test]
+    fn dependencies_are_transitive() {
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/models/mirror-2d.toml"
+        ))
+        .unwrap();
+        let m = crate::model::file::read(&text).unwrap();
+        let all = Claim::all(&m).unwrap();
+        assert_eq!(
+            with_dependencies(&all, &["attraction".to_string()]),
+            ["fixed-point", "containment", "attraction"]
+        );
+        assert_eq!(
+            with_dependencies(&all, &["invariance".to_string()]),
+            ["fixed-point", "invariance"]
+        );
+    }
 
     pub fn oscillator() -> Model {
         let text = std::fs::read_to_string(concat!(

@@ -188,7 +188,8 @@ fn tampered_basins_are_rejected() {
         check(&cert).message
     );
     let rec = format!("/claims/{k}/tiles/records/0");
-    let edits: Vec<(&str, Box<dyn Fn(&mut Value)>)> = vec![
+    type Edit<'a> = Box<dyn Fn(&mut Value) + 'a>;
+    let edits: Vec<(&str, Edit)> = vec![
         (
             "innermost radius doubled",
             Box::new(|v: &mut Value| {
@@ -300,13 +301,13 @@ fn puck_return(w: [f64; 4], u: [f64; 2], alpha: f64, xs: f64, h: f64) -> Result<
     let th = z.atan2(x);
     let (c, s) = (th.cos(), th.sin());
     let (vt, vn) = (c * xd + s * zd, c * zd - s * xd);
-    if !(vn - u[1] < 0.0) {
+    if vn - u[1] >= 0.0 || vn.is_nan() {
         return Err("the puck does not approach the bar".into());
     }
     let vn = -alpha * vn + (1.0 + alpha) * u[1];
     let (xd, zd) = (c * vt - s * vn, s * vt + c * vn);
     let t = u[0];
-    if !(t > 0.0) {
+    if t <= 0.0 || t.is_nan() {
         return Err("no positive flight time".into());
     }
     let ta = zd.clamp(0.0, t);
@@ -363,8 +364,8 @@ fn the_pucks_basin_holds_in_simulation() {
         f(&d["into"]["radius"]),
         matrix(&d["into"]["gain"]),
     );
-    let (alpha, xs, h) = (0.7, 11.0, 31.0);
-    let zs = -(2.0 * h as f64).sqrt();
+    let (alpha, xs, h): (f64, f64, f64) = (0.7, 11.0, 31.0);
+    let zs = -(2.0 * h).sqrt();
     let (ws, us) = (
         [xs, 0.0, 0.0, zs],
         [-2.0 * zs, -(1.0 - alpha) * zs / (1.0 + alpha)],

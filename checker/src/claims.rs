@@ -143,7 +143,7 @@ impl Ell {
         let (lt, t) = lower_factor(l).ok_or("tile condition: L is not lower triangular with a positive diagonal")?;
         let sq = |x: f64| op(BOp::Mul, &Iv::point(x), &Iv::point(x));
         let (gain, gain_rows) = (of.gain.clone(), of.gain_rows.clone());
-        let (r2, img_r2, lambda, returns, fixed_point) = (sq(radius), sq(image), None, None, None);
+        let (r2, img_r2, lambda, returns, fixed_point) = (sq(radius), sq(image), None, None, of.fixed_point.clone());
         Ok(Ell { lt, t, r2, img_r2, radius, lambda, half, gain, gain_rows, returns, fixed_point })
     }
     /// ‖y‖² − r² for ellipsoid coordinates y.
@@ -501,7 +501,6 @@ pub fn read<'m>(m: &'m Model, j: &'m json::Claim, all: &'m [json::Claim]) -> R<C
         let t = all.iter().find(|x| x.name == s.into && x.kind == "contraction");
         let t = t.ok_or(format!("into: the contraction claim {} is not in this certificate", s.into))?;
         let into = Contr::read(m, &s.into, &t.spec, true, all)?;
-        ensure!(matches!(into.center, Center::Exact(..)), "into: a basin's ellipsoid has an exact centre");
         let shells = Box::new(Contr::read(m, &s.into, &t.spec, false, all)?);
         c.kind = Kind::Basin { into: Box::new(into), shells };
         return Ok(c);
@@ -1024,10 +1023,10 @@ fn basin_tile(
         _ => Vec::new(),
     };
     into.cover(&cv[0], p, &e, &ext)?;
-    for k in 1..n {
-        let half = (k == 1).then(|| d.half_widths.clone());
-        let shell = Ell::shell(&d.l, d.radii[k - 1], d.radii[k], half, &e)?;
-        shells.cover(&cv[k], p, &shell, &ext).map_err(|err| format!("shell {k}: {err}"))?;
+    for (k, (cover, r)) in cv[1..].iter().zip(d.radii.windows(2)).enumerate() {
+        let half = (k == 0).then(|| d.half_widths.clone());
+        let shell = Ell::shell(&d.l, r[0], r[1], half, &e)?;
+        shells.cover(cover, p, &shell, &ext).map_err(|err| format!("shell {}: {err}", k + 1))?;
     }
     let (_, t) = lower_factor(&d.l).ok_or("tile condition: L is not lower triangular with a positive diagonal")?;
     let ratio = op(BOp::Div, &Iv::point(e.radius), &Iv::point(d.radii[n - 1])).outer()[0];

@@ -72,12 +72,16 @@ impl TileProver for Prover {
             max_depth: run.limits.max_depth,
             max_leaves: run.limits.max_boxes,
         };
-        if self.e.center_data(tile, gain).is_some() {
-            return TileOutcome::undecided(
-                "no proof rule applies: a basin needs a contraction claim with an exact centre",
-                false,
-            );
-        }
+        let fixed_point = match self.e.center_data(tile, gain) {
+            Some(Some(d)) => Some(d),
+            Some(None) => {
+                return TileOutcome::undecided(
+                    "the fixed point of the centre's claim was not proved on the tile",
+                    true,
+                )
+            }
+            None => None,
+        };
         let Some((e, ecover)) = self.e.search(tile, gain, budget, Radius::Largest) else {
             return TileOutcome::undecided(
                 "no contracting ellipsoid was proved on the tile",
@@ -132,6 +136,9 @@ impl TileProver for Prover {
         let basin = Data::new(ls.clone(), radii[0], 0.0);
         let mut into = e.to_json(true);
         into["gain"] = json!(gain);
+        if let Some(f) = fixed_point {
+            into["fixed_point"] = f;
+        }
         let data = json!({
             "L": ls,
             "radii": radii,

@@ -194,11 +194,10 @@ fn half_widths(
             return;
         };
         let h: Vec<f64> = (0..n).map(|i| h[i].as_f64().unwrap_or(0.0)).collect();
-        let boxed = t
-            .outcome
-            .data
-            .as_ref()
-            .and_then(|d| d.pointer("/fixed_point/box"));
+        let boxed = t.outcome.data.as_ref().and_then(|d| {
+            d.pointer("/fixed_point/box")
+                .or_else(|| d.pointer("/into/fixed_point/box"))
+        });
         let centre: Vec<crate::eval::scalar::I> = match (boxed, &exact) {
             (Some(b), _) => (0..n)
                 .map(|i| {
