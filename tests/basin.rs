@@ -34,6 +34,25 @@ fn prove(dir: &Path, args: &[&str], code: i32) -> (Value, Value) {
     (report, cert)
 }
 
+/// `prove models/mirror-1d.toml` at α = 0.5, η_d = 1 for κ1 (a value or LO,HI), claim basin.
+fn mirror_1d(dir: &Path, kappa1: &str, code: i32) -> (Value, Value) {
+    let m = model_path("mirror-1d.toml");
+    let k = format!("kappa1={kappa1}");
+    let args = [
+        "prove",
+        &m,
+        "--param",
+        "alpha=0.5",
+        "--param",
+        "eta_d=1",
+        "--param",
+        &k,
+        "--claims",
+        "basin",
+    ];
+    prove(dir, &args, code)
+}
+
 fn tempdir() -> tempfile::TempDir {
     tempfile::tempdir_in(env!("CARGO_TARGET_TMPDIR")).unwrap()
 }
@@ -87,20 +106,7 @@ fn solve_lt(l: &[Vec<f64>], y: &[f64]) -> Vec<f64> {
 #[test]
 fn the_mirror_laws_basin_is_certified_and_agrees_with_the_closed_form() {
     let dir = tempdir();
-    let m = model_path("mirror-1d.toml");
-    let args = [
-        "prove",
-        &m,
-        "--param",
-        "alpha=0.5",
-        "--param",
-        "eta_d=1",
-        "--param",
-        "kappa1=0.1,0.5",
-        "--claims",
-        "basin",
-    ];
-    let (report, cert) = prove(dir.path(), &args, 0);
+    let (report, cert) = mirror_1d(dir.path(), "0.1,0.5", 0);
     assert_eq!(claim(&report, "basin")["status"], "certified");
     check_all(dir.path());
     let pct = f(&claim(&report, "basin")["proved"]["half_widths_percent_at_least"]["eta"]);
@@ -161,20 +167,7 @@ fn tile_box(cert: &Value, rec: &Value) -> (f64, f64) {
 #[test]
 fn tampered_basins_are_rejected() {
     let dir = tempdir();
-    let m = model_path("mirror-1d.toml");
-    let args = [
-        "prove",
-        &m,
-        "--param",
-        "alpha=0.5",
-        "--param",
-        "eta_d=1",
-        "--param",
-        "kappa1=0.3",
-        "--claims",
-        "basin",
-    ];
-    let (_, cert) = prove(dir.path(), &args, 0);
+    let (_, cert) = mirror_1d(dir.path(), "0.3", 0);
     let k = cert["claims"]
         .as_array()
         .unwrap()
@@ -270,20 +263,7 @@ fn tampered_basins_are_rejected() {
 #[test]
 fn a_basin_without_a_contracting_ellipsoid_is_undecided() {
     let dir = tempdir();
-    let m = model_path("mirror-1d.toml");
-    let args = [
-        "prove",
-        &m,
-        "--param",
-        "alpha=0.5",
-        "--param",
-        "eta_d=1",
-        "--param",
-        "kappa1=1.3",
-        "--claims",
-        "basin",
-    ];
-    let (report, _) = prove(dir.path(), &args, 3);
+    let (report, _) = mirror_1d(dir.path(), "1.3", 3);
     let b = claim(&report, "basin");
     assert_eq!(b["status"], "undecided");
     let reason = b["undecided_tiles"][0]["reason"].as_str().unwrap();

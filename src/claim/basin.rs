@@ -15,9 +15,9 @@
 //! chooses it (the `widest` of the contraction claim), R_N the largest radius of the inclusion,
 //! and grows shells outward, Rₖ = Rₖ₊₁/0.9, until one is not proved within an attempt's budget.
 
-use super::ellipsoid::{Contraction, Data, Radius};
+use super::ellipsoid::{Contraction, Data, Radius, TileSetup};
 use super::{Claim, Run, TileOutcome, TileProver};
-use crate::cover::{Boxd, Budget};
+use crate::cover::Boxd;
 use crate::eval::scalar::I;
 use crate::linalg;
 use crate::model::Model;
@@ -63,24 +63,13 @@ impl Prover {
 
 impl TileProver for Prover {
     fn prove(&self, run: &Run<'_>, tile: &Boxd) -> TileOutcome {
-        let gain = if self.e.closed {
-            run.gain.as_deref()
-        } else {
-            None
-        };
-        let budget = Budget {
-            max_depth: run.limits.max_depth,
-            max_leaves: run.limits.max_boxes,
-        };
-        let fixed_point = match self.e.center_data(tile, gain) {
-            Some(Some(d)) => Some(d),
-            Some(None) => {
-                return TileOutcome::undecided(
-                    "the fixed point of the centre's claim was not proved on the tile",
-                    true,
-                )
-            }
-            None => None,
+        let TileSetup {
+            gain,
+            budget,
+            fixed_point,
+        } = match self.e.tile_setup(run, tile) {
+            Ok(s) => s,
+            Err(undecided) => return *undecided,
         };
         let Some((e, ecover)) = self.e.search(tile, gain, budget, Radius::Largest) else {
             return TileOutcome::undecided(
@@ -112,11 +101,10 @@ impl TileProver for Prover {
                 self.shells
                     .cover(&Data::shell(ls.clone(), r, inner, 0.0), tile, gain, trial);
             if !c.tree.proved() {
-                let why = c
-                    .tree
-                    .open
-                    .first()
-                    .map_or(String::new(), |o| format!(": {}", o.reason));
+                let why = c.tree.open.first().map_or(String::new(), |o| {
+                    let r = o.reason.as_str();
+                    format!(": {}", r.strip_prefix("max-boxes: ").unwrap_or(r))
+                });
                 stopped = format!(
                     "the shell of radius {r:.3e} is not proved mapped into radius {inner:.3e} within an attempt's {} boxes{why}",
                     trial.max_leaves

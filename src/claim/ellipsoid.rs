@@ -767,9 +767,24 @@ impl Prover {
     }
 }
 
-impl TileProver for Prover {
-    fn prove(&self, run: &Run<'_>, tile: &Boxd) -> TileOutcome {
-        let gain = if self.c.closed {
+/// What every ellipsoid claim's tile starts from.
+pub struct TileSetup<'r> {
+    /// The gain (closed loop).
+    pub gain: Option<&'r [Vec<f64>]>,
+    /// The run's budget.
+    pub budget: Budget,
+    /// The Krawczyk data of the centre (none for an exact centre).
+    pub fixed_point: Option<Value>,
+}
+
+impl Contraction {
+    /// A tile's setup; an undecided outcome where the centre's fixed point is not proved on it.
+    pub fn tile_setup<'r>(
+        &self,
+        run: &'r Run<'_>,
+        tile: &Boxd,
+    ) -> Result<TileSetup<'r>, Box<TileOutcome>> {
+        let gain = if self.closed {
             run.gain.as_deref()
         } else {
             None
@@ -778,15 +793,29 @@ impl TileProver for Prover {
             max_depth: run.limits.max_depth,
             max_leaves: run.limits.max_boxes,
         };
-        let fixed_point = match self.c.center_data(tile, gain) {
-            Some(Some(d)) => Some(d),
-            Some(None) => {
-                return TileOutcome::undecided(
-                    "the fixed point of the centre's claim was not proved on the tile",
-                    true,
-                )
-            }
-            None => None,
+        match self.center_data(tile, gain) {
+            Some(None) => Err(Box::new(TileOutcome::undecided(
+                "the fixed point of the centre's claim was not proved on the tile",
+                true,
+            ))),
+            data => Ok(TileSetup {
+                gain,
+                budget,
+                fixed_point: data.flatten(),
+            }),
+        }
+    }
+}
+
+impl TileProver for Prover {
+    fn prove(&self, run: &Run<'_>, tile: &Boxd) -> TileOutcome {
+        let TileSetup {
+            gain,
+            budget,
+            fixed_point,
+        } = match self.c.tile_setup(run, tile) {
+            Ok(s) => s,
+            Err(undecided) => return *undecided,
         };
         match self.c.search(tile, gain, budget, Radius::Largest) {
             Some((d, cover)) if self.c.tile_ok(&d, tile, gain) => {
