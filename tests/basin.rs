@@ -226,6 +226,18 @@ fn tampered_basins_are_rejected() {
             }),
         ),
         (
+            "the shells' L emptied",
+            Box::new(|v: &mut Value| {
+                *v.pointer_mut(&format!("{rec}/data/L")).unwrap() = Value::Array(vec![]);
+            }),
+        ),
+        (
+            "a negative half-width",
+            Box::new(|v: &mut Value| {
+                *v.pointer_mut(&format!("{rec}/data/half_widths/0")).unwrap() = Value::from(-1.0);
+            }),
+        ),
+        (
             "a negative radius",
             Box::new(|v: &mut Value| {
                 *v.pointer_mut(&format!("{rec}/data/radii/1")).unwrap() = Value::from(-1.0);
@@ -254,7 +266,11 @@ fn tampered_basins_are_rejected() {
             matches!(c.verdict, Verdict::Rejected | Verdict::Malformed),
             "{what}: accepted"
         );
-        assert!(!c.message.contains("panicked"), "{what}: {}", c.message);
+        assert!(
+            !c.message.contains("panicked") && !c.message.contains("internal error"),
+            "{what}: {}",
+            c.message
+        );
     }
 }
 

@@ -451,8 +451,8 @@ struct BasinSpec {
     into: String,
 }
 
-/// A basin tile's data: the shells' shape L, their radii R₀ > … > R_N, N, the half-widths of
-/// the outermost, and the contracting ellipsoid's data.
+/// A basin tile's data: the shells' shape L, their radii R₀, …, R_N (the prover's decrease;
+/// nothing needs it), N, the half-widths of the outermost, and the contracting ellipsoid's data.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct BasinData {
@@ -1010,6 +1010,9 @@ fn basin_tile(
         (2..=65).contains(&n) && d.returns == n - 1 && rec.covers.len() == n && d.half_widths.len() == m.state.len();
     ensure!(ok, "schema: radii, returns, covers, half_widths");
     ensure!(d.radii.iter().all(|r| r.is_finite() && *r > 0.0), "tile condition: the radii are not positive");
+    let dims = m.state.len();
+    ensure!(d.l.len() == dims && d.l.iter().all(|r| r.len() == dims), "schema: L is not n × n");
+    ensure!(d.half_widths.iter().all(|h| h.is_finite() && *h >= 0.0), "schema: half_widths");
     let mut cv = Vec::new();
     for (k, j) in rec.covers.iter().enumerate() {
         let name = if k == 0 { "ellipsoid" } else { "shell" };
