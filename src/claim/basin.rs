@@ -27,7 +27,7 @@ use serde_json::json;
 const SHRINK: f64 = 0.9;
 
 /// The most shells a basin may have.
-pub const MAX_SHELLS: usize = 64;
+const MAX_SHELLS: usize = 64;
 
 fn pt(x: f64) -> I {
     I::try_from((x, x)).unwrap_or(I::EMPTY)

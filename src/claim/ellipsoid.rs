@@ -150,7 +150,7 @@ impl Data {
 }
 
 /// ‖y‖₂², enclosed.
-pub fn norm2(y: &[I]) -> I {
+fn norm2(y: &[I]) -> I {
     y.iter().fold(pt(0.0), |s, v| s + v.sqr())
 }
 
@@ -273,7 +273,7 @@ impl Contraction {
 
     /// The Krawczyk data of the centre on the tile (a fixed-point claim's box), or `None` for
     /// an exact centre; `Some(None)` when the box is not found.
-    pub fn center_data(&self, tile: &Boxd, gain: Option<&[Vec<f64>]>) -> Option<Option<Value>> {
+    fn center_data(&self, tile: &Boxd, gain: Option<&[Vec<f64>]>) -> Option<Option<Value>> {
         match &self.center {
             CenterEval::Exact(_) => None,
             CenterEval::Krawczyk(fp) => Some(fp.krawczyk_with(gain, tile).map(|(d, _)| d)),
@@ -618,29 +618,13 @@ impl Contraction {
         budget: Budget,
         radius: Radius,
     ) -> Option<(Data, CoverRecord)> {
-        let make = |r: f64| Data::new(p.to_vec(), r, lambda);
-        let first = self.first_radius(p, tile, gain)?;
-        self.search_radius(&make, first, tile, gain, budget, radius)
-    }
-
-    /// The largest radius r from `first` on at which the cover of the ellipsoid `make(r)`
-    /// proves (or `first` only, for `Radius::First`).
-    pub fn search_radius(
-        &self,
-        make: &dyn Fn(f64) -> Data,
-        first: f64,
-        tile: &Boxd,
-        gain: Option<&[Vec<f64>]>,
-        budget: Budget,
-        radius: Radius,
-    ) -> Option<(Data, CoverRecord)> {
         let trial = Self::trial(budget);
         // An attempt may use 2ⁿ⁺² times the leaves of the last proved cover (at least 256; a
         // radius twice as large needs up to 2ⁿ times the boxes of the same size): a failing one
         // is cut short long before the trial budget.
         let grown = 4u64 << self.n.min(16);
         let attempt = |r: f64, last: Option<&(Data, CoverRecord)>| -> Option<(Data, CoverRecord)> {
-            let d = make(r);
+            let d = Data::new(p.to_vec(), r, lambda);
             let used = last.map_or(FIRST_ATTEMPT, |(_, c)| grown * c.tree.leaves.len() as u64);
             let limit = Budget {
                 max_leaves: trial.max_leaves.min(used.max(256)),
@@ -652,7 +636,7 @@ impl Contraction {
         // Double until a cover fails, then bisect geometrically four times: the radius found is
         // within a factor 2^(1/16) (4.4 %) of the largest the covers prove.
         const GROWTH: f64 = 2.0;
-        let mut r = first;
+        let mut r = self.first_radius(p, tile, gain)?;
         if radius == Radius::First {
             return attempt(r, None);
         }
