@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::{check_all, model_path, Rng};
+use common::{check_all, f, matrix, model_path, norm_lt, puck_return, solve_lt, Rng};
 use impactcheck::{check_inner, Verdict};
 use serde_json::Value;
 use std::path::Path;
@@ -64,38 +64,6 @@ fn claim<'a>(v: &'a Value, name: &str) -> &'a Value {
         .iter()
         .find(|c| c["name"] == name)
         .unwrap_or_else(|| panic!("no claim {name}"))
-}
-
-fn f(v: &Value) -> f64 {
-    v.as_f64()
-        .unwrap_or_else(|| v.as_str().unwrap().parse().unwrap())
-}
-
-fn matrix(v: &Value) -> Vec<Vec<f64>> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|r| r.as_array().unwrap().iter().map(f).collect())
-        .collect()
-}
-
-/// ‖Lᵀz‖ for a lower-triangular L.
-fn norm_lt(l: &[Vec<f64>], z: &[f64]) -> f64 {
-    (0..z.len())
-        .map(|j| (0..z.len()).map(|i| l[i][j] * z[i]).sum::<f64>().powi(2))
-        .sum::<f64>()
-        .sqrt()
-}
-
-/// z with Lᵀz = y (back substitution, Lᵀ upper triangular).
-fn solve_lt(l: &[Vec<f64>], y: &[f64]) -> Vec<f64> {
-    let n = y.len();
-    let mut z = vec![0.0; n];
-    for i in (0..n).rev() {
-        let s: f64 = (i + 1..n).map(|k| l[k][i] * z[k]).sum();
-        z[i] = (y[i] - s) / l[i][i];
-    }
-    z
 }
 
 /// The mirror law with one degree of freedom at α = 0.5, η_d = 1 over κ1 ∈ [0.1, 0.5]: the basin
@@ -285,36 +253,6 @@ fn a_basin_without_a_contracting_ellipsoid_is_undecided() {
     let reason = b["undecided_tiles"][0]["reason"].as_str().unwrap();
     assert!(reason.contains("contracting"), "{reason}");
     check_all(dir.path());
-}
-
-/// One return of the puck from the physics (independent of the model file): the bar through
-/// the origin and the impact point at angle θ = atan2(z, x), Newton's law on the normal
-/// component relative to the bar's normal velocity u₂ (tangential kept), then free flight
-/// under gravity 1 for the time u₁; Err if the impact is not physical or the flight leaves the
-/// plane [0, 2x*] × [−h/2, 3h/2].
-fn puck_return(w: [f64; 4], u: [f64; 2], alpha: f64, xs: f64, h: f64) -> Result<[f64; 4], String> {
-    let [x, z, xd, zd] = w;
-    let th = z.atan2(x);
-    let (c, s) = (th.cos(), th.sin());
-    let (vt, vn) = (c * xd + s * zd, c * zd - s * xd);
-    if vn - u[1] >= 0.0 || vn.is_nan() {
-        return Err("the puck does not approach the bar".into());
-    }
-    let vn = -alpha * vn + (1.0 + alpha) * u[1];
-    let (xd, zd) = (c * vt - s * vn, s * vt + c * vn);
-    let t = u[0];
-    if t <= 0.0 || t.is_nan() {
-        return Err("no positive flight time".into());
-    }
-    let ta = zd.clamp(0.0, t);
-    let apex = z + zd * ta - ta * ta / 2.0;
-    let (x2, z2) = (x + xd * t, z + zd * t - t * t / 2.0);
-    if apex > 1.5 * h || x2 > 2.0 * xs || x2 <= 0.0 || z2 < -h / 2.0 {
-        return Err(format!(
-            "the flight leaves the plane at ({x2}, {z2}), apex {apex}"
-        ));
-    }
-    Ok([x2, z2, xd, zd - t])
 }
 
 /// The puck's linear controller at the seed's experiment: a certified basin (a small budget, so

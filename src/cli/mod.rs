@@ -11,6 +11,7 @@ pub mod merge;
 pub mod prove;
 pub mod puck;
 pub mod report;
+pub mod task_map;
 pub mod verify;
 
 use clap::{Parser, Subcommand};
@@ -57,7 +58,9 @@ pub enum Command {
     Verify(verify::VerifyArgs),
     /// The puck juggler (models/puck.toml) at a task point: the fixed point (Proposition 3.1),
     /// controllability (Proposition 3.2, also over parameter boxes), the spectrum of the closed
-    /// loop with a placed gain, and the certified contracting Lyapunov ellipsoid.
+    /// loop with a placed gain, the certified invariant and contracting Lyapunov ellipsoids and
+    /// a certified basin; or, with --sweep, a map of task-plane cells, each certified for every
+    /// task point in it.
     Puck(puck::PuckArgs),
     /// Show what a certificate claims and where each outcome holds, with the undecided and
     /// refuted boxes, optionally with a picture of a cover (--plot FILE.png or .svg).

@@ -74,14 +74,18 @@ pub fn certificate_name(model: &Model, req: &Request, all_claims: bool) -> Strin
     s
 }
 
-/// Runs a request on a model and writes its certificate and report; returns the exit code.
-pub fn execute(
-    model: &Model,
-    req: &Request,
-    args: &RunArgs,
-    extra: serde_json::Value,
-    headlines: &[report::Headline],
-) -> Result<i32, Error> {
+/// A request ready to be proved: its claims expanded by those they rest on, the output
+/// checked writable (and not a different request's certificate) before anything is proved.
+pub struct Plan {
+    /// The request, claims expanded.
+    pub req: Request,
+    /// Where the certificate goes (none: `--no-certificate`).
+    pub path: Option<PathBuf>,
+    claims: usize,
+}
+
+/// Checks a request against its model, its run options and its output directory ([`Plan`]).
+pub fn plan(model: &Model, req: &Request, args: &RunArgs) -> Result<Plan, Error> {
     let all = crate::claim::Claim::all(model).map_err(|e| Error::input(e.to_string()))?;
     for n in &req.claims {
         if crate::claim::Claim::find(&all, n).is_none() {
@@ -101,7 +105,7 @@ pub fn execute(
     if !req.claims.is_empty() {
         expanded.claims = run::with_dependencies(&all, &req.claims);
     }
-    let req = &expanded;
+    let req = expanded;
     if req.gain.is_none() {
         let chosen: Vec<&crate::claim::Claim> = if req.claims.is_empty() {
             all.iter().collect()
@@ -117,34 +121,47 @@ pub fn execute(
             )));
         }
     }
+    // A bad --jobs is an input error before anything is written.
+    args.pool()?;
     let hash = crate::model::canonical::hash(&crate::model::canonical::model(model));
-    let pool = args.pool()?;
-    // A dry request to fix what the certificate's `request` will be, for the overwrite check.
+    let names: Vec<String> = if req.claims.is_empty() {
+        all.iter().map(|c| c.name.clone()).collect()
+    } else {
+        req.claims.clone()
+    };
+    // What the certificate's `request` will be, for the overwrite check.
     let path = if args.no_certificate {
         None
     } else {
-        let names: Vec<String> = if req.claims.is_empty() {
-            all.iter().map(|c| c.name.clone()).collect()
-        } else {
-            req.claims.clone()
-        };
-        let request = crate::cert::request(&req.params, &names, run::budgets(req), None);
+        let request = crate::cert::request(&req.params, &names, run::budgets(&req), None);
         Some(common::prepare_output(
             &args.out, &name, &hash, &request, args.force,
         )?)
     };
+    Ok(Plan {
+        req,
+        path,
+        claims: names.len(),
+    })
+}
+
+/// Proves a planned request (progress on stderr, each claim's name after `label`) and writes
+/// its certificate.
+pub fn prove(
+    model: &Model,
+    plan: &Plan,
+    args: &RunArgs,
+    label: &str,
+) -> Result<run::Outcome, Error> {
+    let pool = args.pool()?;
     let progress = Progress::new(
-        if req.claims.is_empty() {
-            all.len()
-        } else {
-            req.claims.len()
-        },
+        plan.claims,
         args.quiet || args.format == common::Format::Json,
     );
     let claim_index = std::sync::Mutex::new(Vec::<String>::new());
     let outcome = pool
         .install(|| {
-            run::run(model, req, &|claim, tiles, boxes, share| {
+            run::run(model, &plan.req, &|claim, tiles, boxes, share| {
                 let index = {
                     let mut seen = claim_index.lock().unwrap_or_else(|e| e.into_inner());
                     match seen.iter().position(|c| c == claim) {
@@ -155,21 +172,34 @@ pub fn execute(
                         }
                     }
                 };
-                progress.update(index, claim, tiles, boxes, share);
+                progress.update(index, &format!("{label}{claim}"), tiles, boxes, share);
             })
         })
         .map_err(Error::input)?;
     progress.finish();
-    if let Some(p) = &path {
+    if let Some(p) = &plan.path {
         let text =
             serde_json::to_string(&outcome.certificate).map_err(|e| Error::input(e.to_string()))?;
         crate::cert::write_atomic(p, &text).map_err(|e| Error::io(p, e))?;
     }
+    Ok(outcome)
+}
+
+/// Runs a request on a model and writes its certificate and report; returns the exit code.
+pub fn execute(
+    model: &Model,
+    req: &Request,
+    args: &RunArgs,
+    extra: serde_json::Value,
+    headlines: &[report::Headline],
+) -> Result<i32, Error> {
+    let plan = plan(model, req, args)?;
+    let outcome = prove(model, &plan, args, "")?;
     emit(&report::render(
         model,
-        &req.params,
+        &plan.req.params,
         &outcome,
-        path.as_deref(),
+        plan.path.as_deref(),
         args.format,
         extra,
         headlines,

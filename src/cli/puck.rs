@@ -1,6 +1,7 @@
 //! `impactcert puck`: the puck juggler, models/puck.toml at a task point (α, x*, h), with the
 //! gain of the affine law (5) placed at the requested poles (Kautsky–Nichols–Van Dooren, in
-//! floating point: it is data the claims are proved for, not a proof).
+//! floating point: it is data the claims are proved for, not a proof); `--sweep` hands a map of
+//! task-plane cells to `task_map`.
 //!
 //! Informative, not checked (and labelled so): the Jacobians and where the paper's differ, the
 //! placed spectrum, and a simulated outer estimate of the region of attraction along ż.
@@ -66,6 +67,17 @@ pub struct PuckArgs {
     /// h range of the controllability box.
     #[arg(long, value_name = "LO,HI")]
     pub apex_range: Option<String>,
+    /// A task-plane map instead of one task point: NA,NX cells over the --alpha and --x ranges
+    /// (LO,HI; --apex a value or a range every cell spans), one gain per cell placed at its
+    /// centre, the claims (default containment) proved for every task point of each cell, one
+    /// certificate per cell (proofs/puck.md §12). With --shard I/N only the cells k ≡ I − 1
+    /// (mod N) are proved (row-major, α slowest), each into its complete certificate.
+    #[arg(long, value_name = "NA,NX", conflicts_with_all = ["alpha_range", "x_range", "apex_range"])]
+    pub sweep: Option<String>,
+    /// With --sweep: draw the map (.png or .svg), each cell coloured by its proved ż
+    /// half-width, undecided and refuted cells marked (an informative picture).
+    #[arg(long, value_name = "FILE", requires = "sweep")]
+    pub map: Option<std::path::PathBuf>,
     #[command(flatten)]
     pub run: RunArgs,
 }
@@ -112,17 +124,9 @@ fn point(s: &str, what: &str) -> Result<(f64, f64), Error> {
     common::interval(s, what)
 }
 
-/// Runs `puck`.
-pub fn run(a: &PuckArgs) -> Result<i32, Error> {
-    let m = model(a.u_star)?;
-    let settings = vec![
-        ("alpha".to_string(), point(&a.alpha, "--alpha")?),
-        ("xs".to_string(), point(&a.x, "--x")?),
-        ("h".to_string(), point(&a.apex, "--apex")?),
-    ];
-    let params = common::parameter_box(&m, &settings)?;
-    let pole_list: Vec<poles::Pole> = a
-        .poles
+/// The four poles of `--poles`, each inside the unit disk.
+pub fn parse_poles(list: &str) -> Result<[poles::Pole; 4], Error> {
+    let pole_list: Vec<poles::Pole> = list
         .split(',')
         .map(|p| {
             poles::parse_pole(p)
@@ -140,19 +144,63 @@ pub fn run(a: &PuckArgs) -> Result<i32, Error> {
             "--poles: every pole must lie inside the unit disk",
         ));
     }
-    let (am, bm) = linearization(&m, &params)?;
-    let placed =
-        poles::place(&am, &bm, &pole_array).map_err(|e| Error::input(format!("--poles: {e}")))?;
+    Ok(pole_array)
+}
+
+/// A gain placed for a linearization (floating point: data the claims are proved for).
+pub struct Placed {
+    /// The gain K (inputs × state).
+    pub gain: Vec<Vec<f64>>,
+    /// The linearization's A.
+    pub a: Matrix4<f64>,
+    /// The linearization's B.
+    pub b: Matrix4x2<f64>,
+    /// The condition number of the placed eigenvectors.
+    pub condition: f64,
+}
+
+/// The gain of the affine law (5) placing `poles` for the linearization at the middle of
+/// `params`.
+pub fn place_gain(m: &Model, params: &Boxd, poles: &[poles::Pole; 4]) -> Result<Placed, Error> {
+    let (a, b) = linearization(m, params)?;
+    let placed = poles::place(&a, &b, poles).map_err(|e| Error::input(format!("--poles: {e}")))?;
     let gain: Vec<Vec<f64>> = (0..2)
         .map(|i| (0..4).map(|j| placed.k[(i, j)]).collect())
         .collect();
+    Ok(Placed {
+        gain,
+        a,
+        b,
+        condition: placed.eigenvector_condition,
+    })
+}
+
+/// Runs `puck`.
+pub fn run(a: &PuckArgs) -> Result<i32, Error> {
+    let m = model(a.u_star)?;
+    let settings = vec![
+        ("alpha".to_string(), point(&a.alpha, "--alpha")?),
+        ("xs".to_string(), point(&a.x, "--x")?),
+        ("h".to_string(), point(&a.apex, "--apex")?),
+    ];
+    let params = common::parameter_box(&m, &settings)?;
+    let pole_array = parse_poles(&a.poles)?;
+    if let Some(cells) = &a.sweep {
+        return super::task_map::run(&m, &params, &pole_array, cells, a);
+    }
+    let Placed {
+        gain,
+        a: am,
+        b: bm,
+        condition,
+    } = place_gain(&m, &params, &pole_array)?;
     let zs = -(2.0 * params.lo[2]).sqrt();
     let outer = outer_estimate(&m, &params, &gain, zs);
     let informative = json!({
         "note": "informative, not checked",
         "A": (0..4).map(|i| (0..4).map(|j| am[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>(),
         "B": (0..4).map(|i| (0..2).map(|j| bm[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>(),
-        "poles": pole_array, "eigenvector_condition": placed.eigenvector_condition,
+        "poles": pole_array, "eigenvector_condition": condition,
         "outer_estimate_zd_percent": outer.0, "outer_estimate_limited_by": outer.1,
     });
     let req = a.run.request(

@@ -10,6 +10,8 @@ use plotters::prelude::*;
 use serde_json::Value;
 use std::path::Path;
 
+pub mod map;
+
 /// Where DejaVu Sans is looked for (Debian/Ubuntu first, then Arch and Fedora).
 pub const FONT_PATHS: [&str; 4] = [
     "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
@@ -229,6 +231,61 @@ fn render<DB: DrawingBackend>(
     Ok(())
 }
 
+/// Whether `path` (given with `flag`) names an SVG picture, else a PNG one; an error for any
+/// other extension.
+pub fn is_svg(path: &Path, flag: &str) -> Result<bool, String> {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
+        Some("svg") => Ok(true),
+        Some("png") => Ok(false),
+        _ => Err(format!(
+            "{flag} {}: the file name must end in .svg or .png",
+            path.display()
+        )),
+    }
+}
+
+/// Writes a picture of `size` pixels to `path` (SVG or PNG by its extension, atomically), drawn
+/// by `svg` or `png` — the same drawing on either backend.
+pub fn save(
+    path: &Path,
+    size: (u32, u32),
+    svg: impl for<'a> FnOnce(DrawingArea<SVGBackend<'a>, plotters::coord::Shift>) -> Result<(), String>,
+    png: impl for<'a> FnOnce(
+        DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>,
+    ) -> Result<(), String>,
+) -> Result<(), String> {
+    // Text is laid out with the font's metrics in both formats.
+    if !font() {
+        return Err("pictures need DejaVu Sans (/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf; `.ci/setup` installs it)".into());
+    }
+    if is_svg(path, "")? {
+        let mut s = String::new();
+        svg(SVGBackend::with_string(&mut s, size).into_drawing_area())?;
+        crate::cert::write_atomic(path, &s).map_err(|e| format!("{}: {e}", path.display()))?;
+    } else {
+        let mut buf = vec![255u8; (size.0 * size.1 * 3) as usize];
+        png(BitMapBackend::with_buffer(&mut buf, size).into_drawing_area())?;
+        let mut png_bytes = Vec::new();
+        {
+            let mut enc = png::Encoder::new(&mut png_bytes, size.0, size.1);
+            enc.set_color(png::ColorType::Rgb);
+            enc.set_depth(png::BitDepth::Eight);
+            let mut w = enc.write_header().map_err(|e| e.to_string())?;
+            w.write_image_data(&buf).map_err(|e| e.to_string())?;
+        }
+        let tmp = path.with_extension("png.tmp");
+        std::fs::write(&tmp, &png_bytes)
+            .and_then(|_| std::fs::rename(&tmp, path))
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    Ok(())
+}
+
 /// Draws the chosen tile of `claim` into `path`; returns a description of what was drawn.
 pub fn draw(
     model: &Model,
@@ -239,21 +296,7 @@ pub fn draw(
     window: Option<[f64; 4]>,
     path: &Path,
 ) -> Result<String, String> {
-    let svg = match path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .as_deref()
-    {
-        Some("svg") => true,
-        Some("png") => false,
-        _ => {
-            return Err(format!(
-                "--plot {}: the file name must end in .svg or .png",
-                path.display()
-            ))
-        }
-    };
+    is_svg(path, "--plot")?;
     let root = boxd(&claim["tiles"]["root"]);
     let code = claim["tiles"]["tree"].as_str().ok_or("no tile tree")?;
     let tiles: Vec<(Boxd, u8)> = decode(&root, code)
@@ -419,38 +462,12 @@ pub fn draw(
             model.state[axes.1].name.as_str(),
         ),
     };
-    let size = (1400u32, 900u32);
-    // Text is laid out with the font's metrics in both formats.
-    let has_font = font();
-    if !has_font {
-        return Err("pictures need DejaVu Sans (/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf; `.ci/setup` installs it)".into());
-    }
-    if svg {
-        let mut s = String::new();
-        render(
-            SVGBackend::with_string(&mut s, size).into_drawing_area(),
-            &scene,
-        )?;
-        crate::cert::write_atomic(path, &s).map_err(|e| format!("{}: {e}", path.display()))?;
-    } else {
-        let mut buf = vec![255u8; (size.0 * size.1 * 3) as usize];
-        render(
-            BitMapBackend::with_buffer(&mut buf, size).into_drawing_area(),
-            &scene,
-        )?;
-        let mut png_bytes = Vec::new();
-        {
-            let mut enc = png::Encoder::new(&mut png_bytes, size.0, size.1);
-            enc.set_color(png::ColorType::Rgb);
-            enc.set_depth(png::BitDepth::Eight);
-            let mut w = enc.write_header().map_err(|e| e.to_string())?;
-            w.write_image_data(&buf).map_err(|e| e.to_string())?;
-        }
-        let tmp = path.with_extension("png.tmp");
-        std::fs::write(&tmp, &png_bytes)
-            .and_then(|_| std::fs::rename(&tmp, path))
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-    }
+    save(
+        path,
+        (1400, 900),
+        |a| render(a, &scene),
+        |a| render(a, &scene),
+    )?;
     let _ = notes;
     Ok(format!(
         "tile {} of {}, {} boxes",
