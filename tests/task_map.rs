@@ -64,16 +64,25 @@ fn every_cell_of_a_map_is_certified_and_rechecked() {
     assert_eq!(code, 0, "{err}");
     let cs = cells(&report);
     assert_eq!(cs.len(), 4);
-    for c in cs {
+    let mut files: Vec<&str> = cs
+        .iter()
+        .map(|c| c["certificate"].as_str().unwrap())
+        .collect();
+    for (c, file) in cs.iter().zip(&files) {
         assert_eq!(c["status"], "certified");
-        assert!(Path::new(c["certificate"].as_str().unwrap()).exists());
+        assert!(Path::new(file).exists());
     }
+    files.sort();
+    files.dedup();
+    assert_eq!(files.len(), 4, "one certificate per cell");
     // Row-major, α slowest: the ranges are covered with shared edges.
     let a: Vec<(f64, f64)> = [0, 2].iter().map(|&k| side(&cs[k], 0)).collect();
     let x: Vec<(f64, f64)> = [0, 1].iter().map(|&k| side(&cs[k], 1)).collect();
     assert_eq!((a[0].0, a[0].1, a[1].1), (0.69921875, a[1].0, 0.703125));
     assert_eq!((x[0].0, x[0].1, x[1].1), (11.0, 11.0078125, 11.015625));
     assert_eq!(x[1].0, 11.0078125);
+    assert_eq!(side(&cs[1], 0), a[0]);
+    assert_eq!(side(&cs[2], 1), x[0]);
     assert_eq!(side(&cs[3], 0), a[1]);
     assert_eq!(side(&cs[3], 1), x[1]);
     let png = std::fs::read(&map).unwrap();
@@ -136,7 +145,8 @@ fn an_under_budgeted_cell_is_undecided() {
     check_all(dir.path());
 }
 
-/// Bad sweeps are usage errors (exit 2, nothing written).
+/// Bad sweeps are usage errors (exit 2, nothing written), and so is a sweep one of whose cells
+/// would overwrite the certificate of a different request — refused before any cell is proved.
 #[test]
 fn bad_sweeps_are_refused_before_anything_is_proved() {
     let dir = tempdir();
@@ -149,12 +159,40 @@ fn bad_sweeps_are_refused_before_anything_is_proved() {
             vec!["--sweep", "1,1", "--alpha-range", "0.6,0.7"],
             "cannot be used with",
         ),
+        (
+            vec!["--sweep", "1,1", "--map", "/nonexistent/dir/m.png"],
+            "cannot write there",
+        ),
+        (
+            vec!["--sweep", "2,1", "--alpha", "0.6,0.7", "--shard", "3/3"],
+            "no cell",
+        ),
+        (vec!["--sweep", "1,1", "--jobs", "0"], "--jobs"),
     ] {
         let (code, _, err) = sweep(dir.path(), &args);
         assert_eq!(code, 2, "{args:?}: {err}");
         assert!(err.contains(says), "{args:?}: {err}");
     }
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    // The second cell's file holds something else: nothing is proved, the first cell included.
+    let second = dir
+        .path()
+        .join("puck_alpha-0.7-0.71_xs-11_h-31_spectrum.json");
+    std::fs::write(&second, "{}").unwrap();
+    let (code, _, err) = sweep(
+        dir.path(),
+        &[
+            "--sweep",
+            "2,1",
+            "--alpha",
+            "0.69,0.71",
+            "--claims",
+            "spectrum",
+        ],
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("different request"), "{err}");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
 }
 
 /// A certified cell at the seed's experiment, x* ∈ [11, 11.01]: the figure is reported, the
@@ -203,6 +241,21 @@ fn a_certified_cell_holds_in_simulation() {
         .collect();
     let records = claim["tiles"]["records"].as_array().unwrap();
     assert_eq!(tiles.len(), records.len());
+    // One gain for the whole cell, and the reported figure is the least of the tiles' ż
+    // half-widths in % of |ż*| = √(2h) (h's largest value in the tile).
+    let gain = &records[0]["data"]["gain"];
+    let least = tiles
+        .iter()
+        .zip(records)
+        .map(|(t, rec)| {
+            assert_eq!(&rec["data"]["gain"], gain, "one gain per cell");
+            100.0 * f(&rec["data"]["half_widths"][3]) / (2.0 * t.hi[2]).sqrt()
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        pct <= least && pct >= least * (1.0 - 1e-6),
+        "reported {pct}, least over the tiles {least}"
+    );
     let mut rng = Rng(0x7a5c_ce11);
     for (tile, rec) in tiles.iter().zip(records) {
         let d = &rec["data"];

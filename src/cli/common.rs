@@ -96,7 +96,8 @@ pub struct RunArgs {
     #[arg(long, value_name = "W", default_value_t = TileBudget::DEFAULT.min_width)]
     pub min_tile_width: f64,
     /// Prove only shard I of N of the top parameter tiles and write a partial certificate
-    /// (`impactcert merge` joins the N parts into the certificate of the whole run).
+    /// (`impactcert merge` joins the N parts into the certificate of the whole run); with
+    /// `puck --sweep`, every N-th cell, each into its complete certificate.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
 }

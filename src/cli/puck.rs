@@ -51,7 +51,8 @@ pub struct PuckArgs {
     )]
     pub poles: String,
     /// Comma-separated claims: fixed-point, controllability, spectrum, invariance,
-    /// containment, attraction (default all; a claim stated in terms of another brings it).
+    /// containment, attraction (default all, with --sweep containment; a claim stated in terms
+    /// of another brings it).
     #[arg(long, value_name = "LIST")]
     pub claims: Option<String>,
     /// The u* of the fixed-point claim.

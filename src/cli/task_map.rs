@@ -54,7 +54,7 @@ fn counts(s: &str) -> Result<(usize, usize), Error> {
 }
 
 /// The n + 1 edges of n equal cells of [lo, hi]: the ends exact, the inner edges the doubles
-/// of 10-digit decimals (short file names); neighbours share an edge, so the cells cover
+/// of 10-digit decimals (readable names); neighbours share an edge, so the cells cover
 /// [lo, hi] exactly.
 fn edges(lo: f64, hi: f64, n: usize, flag: &str) -> Result<Vec<f64>, Error> {
     let e: Vec<f64> = (0..=n)
@@ -117,7 +117,11 @@ pub fn run(
                 (ex[j], ex[j + 1]),
                 (params.lo[2], params.hi[2]),
             ]);
-            let plan = match place_gain(m, &cell, poles) {
+            let centre: Vec<(f64, f64)> = crate::claim::tile_mid(&cell)
+                .into_iter()
+                .map(|v| (v, v))
+                .collect();
+            let plan = match place_gain(m, &Boxd::new(&centre), poles) {
                 Ok(placed) => {
                     let req = args.request(cell.clone(), claims.clone(), Some(placed.gain))?;
                     Ok(prove::plan(m, &req, &args)?)
@@ -126,6 +130,11 @@ pub fn run(
             };
             planned.push((cell, plan));
         }
+    }
+    if planned.is_empty() {
+        return Err(Error::input(format!(
+            "--shard: no cell of the {na} × {nx} map falls in this shard"
+        )));
     }
     let total = planned.len();
     let main = headline(&claims);
@@ -157,21 +166,27 @@ pub fn run(
                 .as_str()
                 .and_then(|s| s.parse::<f64>().ok())
         });
-        // The first claim not certified, with its first reason and the flag to raise.
+        // The first claim not certified: refuted, or undecided with its first reason and the
+        // flag to raise.
         let reason = outcome
             .results
             .iter()
             .find(|r| r.status() != "certified")
-            .map(|r| {
-                let why = r.first_reason().unwrap_or_default();
-                let hint = report::flag_for(&why)
-                    .map(|f| format!("; raise {f}"))
-                    .unwrap_or_default();
-                format!(
-                    "{}: {} in part of the cell ({why}{hint})",
-                    r.claim.name,
-                    r.status()
-                )
+            .map(|r| match r.status() {
+                "refuted" => format!(
+                    "{}: refuted in part of the cell (certified counterexamples)",
+                    r.claim.name
+                ),
+                _ => {
+                    let why = r.first_reason().unwrap_or_default();
+                    let hint = report::flag_for(&why)
+                        .map(|f| format!("; raise {f}"))
+                        .unwrap_or_default();
+                    format!(
+                        "{}: undecided in part of the cell ({why}{hint})",
+                        r.claim.name
+                    )
+                }
             });
         cells.push(Cell {
             params: cell,
@@ -223,8 +238,9 @@ fn render(
         let v = json!({
             "model": m.name, "parameters": params.to_json(), "cells_alpha": na, "cells_xs": nx,
             "shard": shard, "claims": claims, "poles": a.poles, "map": a.map,
+            "figure_claim": headline(claims),
             "cells": records,
-            "note": "each cell's figure is the proved lower bound of its ellipsoids' zd half-width in % of |zd*| over the whole cell; its certificate holds the proof",
+            "note": "each cell's zdot_halfwidth_percent is the proved lower bound, over the whole cell, of the zd half-width in % of |zd*| of the figure_claim's ellipsoids; its certificate holds the proof",
         });
         return format!("{}\n", serde_json::to_string_pretty(&v).unwrap_or_default());
     }

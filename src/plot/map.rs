@@ -9,12 +9,21 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
-/// An error now rather than after the proofs: the extension and a font.
+/// An error now rather than after the proofs: the extension, a font, and a directory the
+/// picture can be written to.
 pub fn check_path(path: &Path) -> Result<(), String> {
     super::is_svg(path, "--map")?;
     if !font() {
         return Err("--map: pictures need DejaVu Sans (/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf; `.ci/setup` installs it)".into());
     }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let probe = dir.join(".impactcert-map.probe");
+    std::fs::write(&probe, b"")
+        .map_err(|e| format!("--map {}: cannot write there: {e}", path.display()))?;
+    let _ = std::fs::remove_file(&probe);
     Ok(())
 }
 
@@ -150,8 +159,9 @@ pub fn draw(
     let h = cells
         .first()
         .map_or((1.0, 1.0), |c| (c.params.lo[2], c.params.hi[2]));
-    // With one h the cells are cells of x*/h (a picture coordinate; rounding is immaterial).
-    let per_h = h.0 == h.1;
+    // With one h (a decimal is read as an interval of a few ulps) the cells are cells of x*/h
+    // (a picture coordinate; rounding is immaterial).
+    let per_h = h.1 - h.0 <= 1e-12 * h.0.abs();
     let scale = if per_h { 1.0 / h.0 } else { 1.0 };
     let rect = |c: &Cell| {
         (
