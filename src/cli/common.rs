@@ -170,13 +170,18 @@ impl RunArgs {
         }
     }
 
+    /// The number of worker threads (0: all cores); --jobs 0 is an input error.
+    pub fn threads(&self) -> Result<usize, Error> {
+        match self.jobs {
+            Some(0) => Err(Error::input("--jobs must be at least 1")),
+            jobs => Ok(jobs.unwrap_or(0)),
+        }
+    }
+
     /// The thread pool.
     pub fn pool(&self) -> Result<rayon::ThreadPool, Error> {
-        if self.jobs == Some(0) {
-            return Err(Error::input("--jobs must be at least 1"));
-        }
         rayon::ThreadPoolBuilder::new()
-            .num_threads(self.jobs.unwrap_or(0))
+            .num_threads(self.threads()?)
             .build()
             .map_err(|e| Error::input(format!("--jobs: {e}")))
     }

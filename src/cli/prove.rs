@@ -122,7 +122,7 @@ pub fn plan(model: &Model, req: &Request, args: &RunArgs) -> Result<Plan, Error>
         }
     }
     // A bad --jobs is an input error before anything is written.
-    args.pool()?;
+    args.threads()?;
     let hash = crate::model::canonical::hash(&crate::model::canonical::model(model));
     let names: Vec<String> = if req.claims.is_empty() {
         all.iter().map(|c| c.name.clone()).collect()

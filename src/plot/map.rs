@@ -3,7 +3,7 @@
 //! it, an undecided or refuted cell marked as such. The picture is informative; each cell's
 //! certificate holds its proof.
 
-use super::{font, save};
+use super::save;
 use crate::cli::task_map::Cell;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -13,9 +13,7 @@ use std::path::Path;
 /// picture can be written to.
 pub fn check_path(path: &Path) -> Result<(), String> {
     super::is_svg(path, "--map")?;
-    if !font() {
-        return Err("--map: pictures need DejaVu Sans (/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf; `.ci/setup` installs it)".into());
-    }
+    super::need_font().map_err(|e| format!("--map: {e}"))?;
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),

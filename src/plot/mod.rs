@@ -21,7 +21,7 @@ pub const FONT_PATHS: [&str; 4] = [
 ];
 
 /// Registers DejaVu Sans as "sans-serif" for the pictures' text (once); false if no font was found.
-pub fn font() -> bool {
+fn font() -> bool {
     static DONE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
     *DONE.get_or_init(|| {
         FONT_PATHS.iter().any(|p| {
@@ -31,6 +31,15 @@ pub fn font() -> bool {
             })
         })
     })
+}
+
+/// An error naming the font pictures need, if it is missing.
+pub fn need_font() -> Result<(), String> {
+    if font() {
+        Ok(())
+    } else {
+        Err("pictures need DejaVu Sans (/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf; `.ci/setup` installs it)".into())
+    }
 }
 
 /// The colour and meaning of a leaf letter.
@@ -260,9 +269,7 @@ pub fn save(
     ) -> Result<(), String>,
 ) -> Result<(), String> {
     // Text is laid out with the font's metrics in both formats.
-    if !font() {
-        return Err("pictures need DejaVu Sans (/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf; `.ci/setup` installs it)".into());
-    }
+    need_font()?;
     if is_svg(path, "")? {
         let mut s = String::new();
         svg(SVGBackend::with_string(&mut s, size).into_drawing_area())?;
