@@ -88,7 +88,7 @@ impl ClaimResult {
             .tiles
             .iter()
             .flat_map(|t| &t.outcome.covers)
-            .map(|c| c.tree.leaves.len() as u64)
+            .map(|c| c.tree.leaves)
             .sum()
     }
 

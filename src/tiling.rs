@@ -62,7 +62,7 @@ impl TileBudget {
 pub type Progress<'a> = &'a (dyn Fn(usize, u64, f64) + Sync);
 
 fn leaf_count(o: &TileOutcome) -> u64 {
-    o.covers.iter().map(|c| c.tree.leaves.len() as u64).sum()
+    o.covers.iter().map(|c| c.tree.leaves).sum()
 }
 
 fn volume_fraction(b: &Boxd, root: &Boxd) -> f64 {
@@ -201,7 +201,7 @@ pub fn tile(
                 if level_run.splittable {
                     level_run.limits.max_boxes = limits.max_boxes.min(grown);
                 }
-                Some(prover.prove(&level_run, &p.bx))
+                Some(prover.prove(&level_run, &p.bx).settle())
             })
             .collect();
         generation += 1;

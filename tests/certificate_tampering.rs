@@ -532,18 +532,31 @@ fn flipped_ellipsoid_cover_leaves_are_rejected() {
     rejected("attraction: ranks all 0", &v);
 }
 
-/// An undecided or refuted tile passed off as certified — the record, the tile tree, the claim's
-/// status and outcomes all changed consistently.
+/// An undecided or refuted tile passed off as certified — the record (with the informative
+/// partial covers and data moved into it), the tile tree, the claim's status and outcomes all
+/// changed consistently.
 #[test]
 fn undecided_or_refuted_tiles_cannot_be_made_certified() {
     let c = certs();
     let forge = |base: &Value, k: usize, leaves: &[(char, char)]| {
         let mut v = base.clone();
+        let notes = v["informative"]["claims"][k]["tiles"].clone();
         let claim = &mut v["claims"][k];
         let root = claim["tiles"]["root"].clone();
-        for rec in claim["tiles"]["records"].as_array_mut().unwrap() {
+        for (i, rec) in claim["tiles"]["records"]
+            .as_array_mut()
+            .unwrap()
+            .iter_mut()
+            .enumerate()
+        {
             rec["status"] = json!("certified");
             rec["refutation"] = Value::Null;
+            if notes[i]["covers"].is_array() {
+                rec["covers"] = notes[i]["covers"].clone();
+            }
+            if !notes[i]["data"].is_null() {
+                rec["data"] = notes[i]["data"].clone();
+            }
             for cover in rec["covers"].as_array_mut().unwrap() {
                 let mut t = cover["tree"].as_str().unwrap().to_string();
                 for (a, b) in leaves {
@@ -561,6 +574,17 @@ fn undecided_or_refuted_tiles_cannot_be_made_certified() {
         claim["outcomes"] = json!({"certified": [root], "refuted": [], "undecided": []});
         v
     };
+    for (name, base) in [("undecided", &c.undecided), ("witness", &c.witness)] {
+        let note = &base["informative"]["claims"][0]["tiles"][0];
+        assert!(
+            note["covers"].is_array(),
+            "{name}: no partial cover kept: {note}"
+        );
+        assert!(
+            base["claims"][0]["tiles"]["records"][0]["covers"] == json!([]),
+            "{name}"
+        );
+    }
     // Only the statuses: the undecided leaves stay.
     rejected("undecided → certified", &forge(&c.undecided, 0, &[]));
     // The undecided leaves called outside the set. (Calling them proved by bounds, `b`, can be
@@ -671,7 +695,7 @@ fn removed_or_added_fields_are_refused() {
     v["identities"].as_array_mut().unwrap().pop();
     rejected("an identity removed", &v);
     let mut v = v0.clone();
-    v["format_version"] = json!(3);
+    v["format_version"] = json!(2);
     assert_eq!(check(&v).verdict, Verdict::Malformed);
 }
 

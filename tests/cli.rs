@@ -558,14 +558,40 @@ fn a_tight_budget_leaves_a_claim_undecided() {
         .as_str()
         .unwrap()
         .contains('u'));
-    // `inspect` shows the undecided boxes and exits 3 like the run.
-    let i = impactcert(&["inspect", s(&p)]).expect(3);
+    // An undecided tile records nothing; its partial cover is informative.
+    for (k, rec) in cert["claims"][0]["tiles"]["records"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .enumerate()
+    {
+        assert_eq!(rec["covers"], serde_json::json!([]), "{rec}");
+        assert!(
+            rec["data"].is_null() && rec["refutation"].is_null(),
+            "{rec}"
+        );
+        let note = &cert["informative"]["claims"][0]["tiles"][k];
+        assert!(
+            note["covers"][0]["tree"].as_str().unwrap().contains('x'),
+            "{note}"
+        );
+    }
+    // `inspect` shows the undecided boxes and exits 3 like the run, and draws the partial cover.
+    let svg = dir.path().join("undecided.svg");
+    let i = impactcert(&["inspect", s(&p), "--plot", s(&svg)]).expect(3);
     assert!(
         i.stdout
             .contains("claim invariance (invariance): undecided")
-            && i.stdout.contains("undecided at"),
+            && i.stdout.contains("undecided at")
+            && i.stdout.contains("(informative)\n")
+            && i.stdout.contains("picture: "),
         "{}",
         i.stdout
+    );
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.contains("x: undecided"),
+        "the picture has no undecided box"
     );
 }
 

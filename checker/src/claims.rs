@@ -2,7 +2,7 @@
 //! identities derived; its tiles decoded from the request's parameter box; every tile's status
 //! re-derived — a certified tile passes every leaf rule and tile condition, a refuted one
 //! carries a refutation that is re-proved (witnesses, a non-negative bound, a periodic orbit),
-//! an undecided one has an `x` leaf or fails a tile condition — and the claim's status and
+//! an undecided one claims nothing and records nothing — and the claim's status and
 //! outcomes recomputed, with the leaf rules of `decrease`, `invariance`, `contraction` and
 //! `attraction` (`fixed` has the kinds without covers).
 
@@ -666,7 +666,11 @@ impl<'m> Claim<'m> {
                 char::from(leaf.c)
             );
             ensure!(s == 1 || rec.refutation.is_none(), "tile {i}: a refutation in a tile that is not refuted");
+            ensure!(s == 0 || rec.covers.is_empty(), "tile {i}: covers in a tile that is not certified");
+            // An undecided tile claims nothing, so it records nothing to check.
+            ensure!(s != 2 || rec.data.is_none(), "tile {i}: data in an undecided tile");
             let r = match &mut self.kind {
+                _ if s == 2 => Ok(()),
                 Kind::Fixed(f) => {
                     let mut fig = (self.fig.2, std::mem::take(&mut self.fig.4));
                     let r = f.tile(&leaf.bx, rec, s, &mut fig);
@@ -710,21 +714,18 @@ impl<'m> Claim<'m> {
         if let Kind::Basin { into, shells } = &mut self.kind {
             return basin_tile(m, into, shells, p, rec, s, &mut self.fig);
         }
+        // The leaf letters of a certified tile's covers: only proved ones.
         let (first, letters, n) = match &self.kind {
-            Kind::Decrease { peak, .. } => (0, if peak.is_some() { "obmxr" } else { "obxr" }, self.places.len()),
-            Kind::Invariance => (0, "obxr", self.places.len()),
+            Kind::Decrease { peak, .. } => (0, if peak.is_some() { "obm" } else { "ob" }, self.places.len()),
+            Kind::Invariance => (0, "ob", self.places.len()),
             Kind::Contraction(_) => (1, "", 1),
-            _ => (1, "okax", 1 + self.places.len()),
+            _ => (1, "oka", 1 + self.places.len()),
         };
-        ensure!(
-            rec.covers.len() <= n && (s != 0 || rec.covers.len() == n),
-            "{} covers, expected {n}",
-            rec.covers.len()
-        );
+        ensure!(s == 1 || rec.covers.len() == n, "{} covers, expected {n}", rec.covers.len());
         let mut cv = Vec::new();
         for (k, j) in rec.covers.iter().enumerate() {
             let (place, ranked) = (if k < first { None } else { self.places[k - first] }, k >= first && first == 1);
-            let mut tree = decode(&j.root.0, &j.tree, if k < first { "ocx" } else { letters })?;
+            let mut tree = decode(&j.root.0, &j.tree, if k < first { "oc" } else { letters })?;
             match (&j.ranks, ranked) {
                 (None, false) => {}
                 (Some(r), true) => tree.rank(r)?,
@@ -736,10 +737,8 @@ impl<'m> Claim<'m> {
             let name = if k < first { "ellipsoid" } else { m.place_name(place) };
             let ok = j.place == name && (k < first || Some(&j.root.0) == root.as_ref());
             ensure!(ok, "cover {k}: place {} and root {} are not {name} and its box", j.place, show(&j.root.0),);
-            ensure!(s == 1 || tree.leaves().all(|l| l.c != b'r'), "cover {k}: an r leaf in a tile not refuted");
             cv.push(Cover { place, root: j.root.0.clone(), tree });
         }
-        let has_x = cv.iter().any(|c| c.tree.leaves().any(|l| l.c == b'x'));
         let data = rec.data.as_deref();
         let cond: R<Option<Ell>> = match &self.kind {
             Kind::Decrease { bpf, .. } => {
@@ -748,7 +747,7 @@ impl<'m> Claim<'m> {
                     self.fig.0 = Some(b.hi.clone());
                 }
                 // A certified tile needs the bound negative; a refuted one carries its own proof
-                // (a witness, or a parameter where the bound is ≥ 0), an undecided one claims nothing.
+                // (a witness, or a parameter where the bound is ≥ 0).
                 (s != 0 || b.neg(true))
                     .then_some(None)
                     .ok_or(format!("tile condition sup bound < 0 fails: bound {}", show_iv(&b)))
@@ -765,11 +764,8 @@ impl<'m> Claim<'m> {
             (_, Some(e)) if !m.inputs.is_empty() => Pf::new(m, &[], &e.input.iter().collect::<Vec<_>>())?.eval(&ivs(p)),
             _ => Vec::new(),
         };
-        match s {
-            2 if has_x || cond.is_err() => return Ok(()),
-            2 => return Err("an undecided tile has no x leaf and passes its tile conditions".into()),
-            1 => return self.refuted(p, rec.refutation.as_ref(), &cv, cond?, &ext),
-            _ => ensure!(!has_x, "a certified tile has an x leaf"),
+        if s == 1 {
+            return self.refuted(p, rec.refutation.as_ref(), cond?, &ext);
         }
         let ell = cond?;
         if let Some(e) = &ell {
@@ -906,17 +902,12 @@ impl<'m> Claim<'m> {
     }
 
     /// Re-proves the refutation of a refuted tile: witnesses, a bound or a periodic orbit.
-    fn refuted(&mut self, p: &Bx, r: Option<&Refutation>, cv: &[Cover], ell: Option<Ell>, ext: &[Iv]) -> R<()> {
-        let r_leaves: Vec<(usize, &crate::tree::Node)> = cv
-            .iter()
-            .enumerate()
-            .flat_map(|(k, c)| c.tree.leaves().filter(|l| l.c == b'r').map(move |l| (k, l)))
-            .collect();
-        let (r, in_tile) = (r.ok_or("a refuted tile has no refutation")?, |x: &[f64]| {
-            x.len() == p.len() && x.iter().zip(p).all(|(x, s)| s[0] <= *x && *x <= s[1])
-        });
+    fn refuted(&mut self, p: &Bx, r: Option<&Refutation>, ell: Option<Ell>, ext: &[Iv]) -> R<()> {
+        let r = r.ok_or("a refuted tile has no refutation")?;
+        let point = |x: &[f64]| x.iter().map(|x| [*x, *x]).collect::<Bx>();
+        let in_tile = |x: &[f64]| meets(&point(x), p);
         let ws = if let Refutation::Witnesses(ws) = r { &ws[..] } else { &[] };
-        ensure!(ws.len() == r_leaves.len() && ws.len() <= 16, "{} witnesses for {} r leaves", ws.len(), r_leaves.len());
+        ensure!(ws.len() <= 16, "{} witnesses, at most 16", ws.len());
         let (m, n, state) = (self.m, self.m.state.len(), self.places.len());
         match (r, &self.kind) {
             (Refutation::Bound(at), Kind::Decrease { bpf, .. }) => {
@@ -942,19 +933,22 @@ impl<'m> Claim<'m> {
                     .map_err(|e| format!("orbit: {e}"))?;
             }
             (Refutation::Witnesses(_), Kind::Decrease { .. } | Kind::Invariance) => {
-                for (w, (k, leaf)) in ws.iter().zip(&r_leaves) {
-                    let (xb, pb): (Bx, Bx) =
-                        (w.point.iter().map(|x| [*x, *x]).collect(), w.parameters.iter().map(|x| [*x, *x]).collect());
-                    let ok = w.place == m.place_name(cv[*k].place) && w.path == leaf.path && in_tile(&w.parameters);
+                for w in ws {
+                    let (xb, pb) = (point(&w.point), point(&w.parameters));
+                    let k = self.places.iter().position(|pl| m.place_name(*pl) == w.place);
+                    let k = k.ok_or(format!("witness: no place {:?}", w.place))?;
+                    // A chart's point lies in the chart's box (where its map is proved).
+                    let root = self.places[k].map_or(Some(vec![[f64::NEG_INFINITY, f64::INFINITY]; n]), |c| {
+                        m.charts[c].bx.iter().map(|s| Some([s[0].exact()?, s[1].exact()?])).collect()
+                    });
                     ensure!(
-                        ok,
-                        "witness at {}: not the r leaf's place and path, or not in the tile",
-                        pathname(&w.path)
+                        in_tile(&w.parameters) && root.is_some_and(|b| meets(&xb, &b)),
+                        "witness: its parameters are not in the tile or its point not in the box of {}",
+                        w.place
                     );
-                    ensure!(xb.len() == leaf.bx.len() && meets(&xb, &leaf.bx), "witness: its point is not in its leaf");
                     // The point in the state space: a point of the domain and the set whose every
                     // possible branch (one certainly applies) violates the claim.
-                    let pl = &mut self.sites[*k].pl;
+                    let pl = &mut self.sites[k].pl;
                     pl.run(&xb, &pb, ext);
                     let xs: Bx = pl.state.iter().map(|s| pl.v(*s).outer()).collect();
                     let site = &mut self.sites[state];
@@ -998,11 +992,7 @@ fn basin_tile(
     s: usize,
     fig: &mut Figures,
 ) -> R<()> {
-    match s {
-        2 => return Ok(()),
-        1 => return Err("a basin is never refuted".into()),
-        _ => {}
-    }
+    ensure!(s == 0, "a basin is never refuted");
     let d: BasinData = json::read(rec.data.as_deref().ok_or("tile condition: no tile data")?, "tile data")?;
     let e = Ell::read(Some(&d.into), m, into.closed, false, true)?;
     let n = d.radii.len();

@@ -208,15 +208,11 @@ impl<'m> Fixed<'m> {
         self.krawczyk(p, &d, b, &sh, closed)
     }
 
-    /// Checks one tile (s: 0 certified, 1 refuted, 2 undecided: an undecided tile must fail).
+    /// Checks one tile (s: 0 certified, 1 refuted).
     pub fn tile(&mut self, p: &Bx, rec: &json::Tile, s: usize, fig: &mut (Option<f64>, Vec<String>)) -> R<()> {
         ensure!(rec.covers.is_empty(), "this claim kind has no covers");
         let d: Data = rec.data.as_deref().map_or(Ok(Data::default()), |d| json::read(d, "tile data"))?;
-        match (s, self.prove(p, &d, rec.refutation.as_ref(), s, fig)) {
-            (2, Ok(())) => Err("an undecided tile passes every tile condition".into()),
-            (2, _) => Ok(()),
-            (_, r) => r,
-        }
+        self.prove(p, &d, rec.refutation.as_ref(), s, fig)
     }
 
     fn prove(

@@ -114,13 +114,12 @@ pub struct Cover {
     pub ranks: Option<String>,
 }
 
-/// A witness: a point of the set (in the coordinates of the place of its `r` leaf, whose path
-/// it names) and a parameter value at which the claim fails.
+/// A witness: a point of the set (in the coordinates of the place it names) and a parameter
+/// value at which the claim fails.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Witness {
     pub place: String,
-    pub path: String,
     pub point: Vec<f64>,
     pub parameters: Vec<f64>,
 }
@@ -221,9 +220,9 @@ pub mod tests {
         for bad in ["[[1, 0]]", r#"[["inf", "inf"]]"#, r#"[[0, "Inf"]]"#, "[[0]]", "[[null, 1]]", "1e999"] {
             assert!(serde_json::from_str::<B>(bad).is_err(), "{bad}");
         }
-        let u = r#"{"place": "state", "path": "L", "point": [0], "parameters": [], "extra": 1}"#;
+        let u = r#"{"place": "state", "point": [0], "parameters": [], "extra": 1}"#;
         assert!(serde_json::from_str::<Witness>(u).err().unwrap().to_string().contains("unknown field"));
-        let u = r#"{"place": "state", "path": "L", "point": [0], "parameters": [], "path": "U"}"#;
+        let u = r#"{"place": "state", "point": [0], "parameters": [], "place": "U"}"#;
         assert!(serde_json::from_str::<Witness>(u).err().unwrap().to_string().contains("duplicate field"));
         for r in [r#"{"witnesses": []}"#, r#"{"bound": {"parameters": [1]}}"#, r#"{"spectrum": "det(I - J) < 0"}"#] {
             assert!(serde_json::from_str::<Refutation>(r).is_ok(), "{r}");

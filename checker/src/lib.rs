@@ -1,4 +1,4 @@
-//! impactcheck (format 2): the small independent checker of impactcert certificates
+//! impactcheck (format 3): the small independent checker of impactcert certificates
 //! (`proofs/certificate-format.md`, `proofs/model-format.md`). A certificate carries its model;
 //! the checker reads it with its own strict reader, checks its hash, derives and proves every
 //! identity exactly, re-derives every tree from its root by the split rule and every status
@@ -79,8 +79,8 @@ pub fn check_inner(bytes: &[u8]) -> Checked {
     let text = std::str::from_utf8(bytes).map_err(|e| format!("schema: not UTF-8: {e}"));
     let v = text.and_then(|t| serde_json::from_str::<Version>(t).map_err(|e| format!("schema: not JSON: {e}")));
     let ok = |v: &Version| v.format.as_deref() == Some("impactcert-certificate");
-    let two = "schema: not an impactcert certificate of format version 2";
-    let v = v.and_then(|v| if ok(&v) && v.format_version == Some(json!(2)) { Ok(()) } else { Err(two.into()) });
+    let three = "schema: not an impactcert certificate of format version 3";
+    let v = v.and_then(|v| if ok(&v) && v.format_version == Some(json!(3)) { Ok(()) } else { Err(three.into()) });
     let r = v.and_then(|_| serde_json::from_slice::<json::Cert>(bytes).map_err(|e| format!("schema: {e}")));
     let r = r.and_then(|c| Ok((Model::read(c.model.get())?, c)));
     match r.map(|(m, c)| (check(&m, &c), m.describe())) {

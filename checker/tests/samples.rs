@@ -141,13 +141,47 @@ fn tampered_samples_are_rejected() {
         x["parameters"] = json!([0.1]);
         v["claims"][1]["tiles"]["records"][0]["refutation"]["witnesses"][0] = x;
     });
-    rejected("osc_witness", "not in its leaf", |v| {
+    // A witness is re-proved where it is: moved, it refutes nothing; out of its chart's box, it
+    // is refused; fewer witnesses still refute, none or too many do not.
+    rejected("osc_witness", "does not certainly violate", |v| {
         let mut x = w(v);
         x["point"][0] = json!(1.5);
         v["claims"][1]["tiles"]["records"][0]["refutation"]["witnesses"][0] = x;
     });
-    rejected("osc_witness", "witnesses for", |v| {
-        _ = v["claims"][1]["tiles"]["records"][0]["refutation"]["witnesses"].as_array_mut().unwrap().pop();
+    rejected("osc_witness", "point not in the box of impact", |v| {
+        let mut x = w(v);
+        x["point"][0] = json!(2.5);
+        v["claims"][1]["tiles"]["records"][0]["refutation"]["witnesses"][0] = x;
+    });
+    rejected("osc_witness", "no place", |v| {
+        let mut x = w(v);
+        x["place"] = json!("flight2");
+        v["claims"][1]["tiles"]["records"][0]["refutation"]["witnesses"][0] = x;
+    });
+    let mut fewer = load("osc_witness");
+    let ws = fewer["claims"][1]["tiles"]["records"][0]["refutation"]["witnesses"].as_array_mut().unwrap();
+    assert!(ws.len() > 1);
+    ws.truncate(1);
+    assert_eq!(statuses(&fewer), ["refuted", "refuted"]);
+    rejected("osc_witness", "no witness", |v| {
+        v["claims"][1]["tiles"]["records"][0]["refutation"]["witnesses"] = json!([]);
+    });
+    rejected("osc_witness", "at most 16", |v| {
+        let ws = &mut v["claims"][1]["tiles"]["records"][0]["refutation"]["witnesses"];
+        let one = ws[0].clone();
+        *ws = json!(vec![one; 17]);
+    });
+    // Tiles that are not certified record no covers; an undecided one no data either.
+    rejected("osc_witness", "covers in a tile that is not certified", |v| {
+        v["claims"][1]["tiles"]["records"][0]["covers"] =
+            json!([{"place": "impact", "root": [[0, 2], ["-inf", 1]], "tree": "r", "ranks": null}]);
+    });
+    rejected("osc_undecided", "covers in a tile that is not certified", |v| {
+        v["claims"][0]["tiles"]["records"][0]["covers"] =
+            json!([{"place": "impact", "root": [[0, 2], ["-inf", 1]], "tree": "x", "ranks": null}]);
+    });
+    rejected("osc_undecided", "data in an undecided tile", |v| {
+        v["claims"][0]["tiles"]["records"][0]["data"] = json!({"L": [[1]]});
     });
     rejected("osc_witness", "does not certainly violate", |v| {
         let b = &mut v["claims"][1]["spec"]["bound"];
@@ -169,7 +203,7 @@ fn tampered_samples_are_rejected() {
         v["claims"][1]["tiles"]["records"][0]["refutation"]["orbit"] = o;
     });
     rejected("osc_undecided", "status", |v| v["claims"][0]["tiles"]["records"][0]["status"] = json!("certified"));
-    rejected("osc_undecided", "a certified tile has an x leaf", |v| {
+    rejected("osc_undecided", "covers, expected", |v| {
         v["claims"][0]["tiles"]["records"][0]["status"] = json!("certified");
         v["claims"][0]["tiles"]["tree"] = json!("c");
         v["claims"][0]["status"] = json!("certified");

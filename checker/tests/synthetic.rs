@@ -94,7 +94,7 @@ fn certificate(claims: Vec<Value>) -> Value {
     } else {
         vec![]
     };
-    json!({"format": "impactcert-certificate", "format_version": 2, "generator": "hand", "model_hash": hash(&m), "model": m,
+    json!({"format": "impactcert-certificate", "format_version": 3, "generator": "hand", "model_hash": hash(&m), "model": m,
            "request": {"parameters": [[0, 0.9]], "claims": names, "budgets": {}, "shard": null},
            "identities": ids, "claims": claims, "informative": {"note": "anything"}})
 }
@@ -164,7 +164,7 @@ fn tampered_certificates_are_rejected() {
     rej(3, &|c| bound(c, "1"), "tile condition");
     rej(3, &|c| c["outcomes"]["certified"] = json!([[[0, 0.5]]]), "outcomes");
     rej(3, &|c| c["status"] = json!("undecided"), "status");
-    // Calling the tile undecided while it passes and has no x leaf.
+    // An undecided tile records no covers (it claims nothing).
     rej(
         0,
         &|c| {
@@ -173,21 +173,20 @@ fn tampered_certificates_are_rejected() {
             c["status"] = json!("undecided");
             c["outcomes"] = json!({"certified": [], "refuted": [], "undecided": [[[0, 0.9]]]});
         },
-        "no x leaf",
+        "covers in a tile that is not certified",
     );
-    // Certified, but the cover has an undecided leaf.
-    rej(0, &|c| tree(c, "000obb0b0bx"), "x leaf");
+    // Certified, but the cover has an undecided or a refuted leaf.
+    rej(0, &|c| tree(c, "000obb0b0bx"), "is 'x', neither a split nor a leaf letter");
+    rej(0, &|c| tree(c, "000obb0b0br"), "is 'r', neither a split nor a leaf letter");
     // A cover that covers only part of the state space.
     rej(0, &|c| c["tiles"]["records"][0]["covers"][0]["root"] = json!([[-2, 2]]), "root");
     // Places must cover the set.
     rej(0, &|c| c["spec"]["places"] = json!([]), "places");
-    // An undecided tile with an x leaf is fine.
+    // An undecided tile beside a certified one.
     let (v, m) = tamper(0, |c| {
         c["tiles"]["tree"] = json!("0cu");
         let r = c["tiles"]["records"][0].clone();
-        let mut u = r.clone();
-        u["status"] = json!("undecided");
-        u["covers"][0]["tree"] = json!("000obb0b0bx");
+        let u = json!({"status": "undecided", "data": null, "covers": [], "refutation": null});
         c["tiles"]["records"] = json!([r, u]);
         c["status"] = json!("undecided");
         c["outcomes"] = json!({"certified": [[[0, 0.45]]], "refuted": [], "undecided": [[[0.45, 0.9]]]});
@@ -204,8 +203,8 @@ fn a_witness_refutes_a_false_bound() {
     d["statement"] = json!("for every parameter value in a certified tile and every state x of the set T: q(f(x)) - q(x) <= -9/10, and -9/10 < 0");
     d["tiles"] = tiles(
         "r",
-        vec![json!({"status": "refuted", "data": null, "covers": [cover(json!([["-inf", "inf"]]), "r", Value::Null)],
-        "refutation": {"witnesses": [{"place": "state", "path": "", "point": [1], "parameters": [0.9]}]}})],
+        vec![json!({"status": "refuted", "data": null, "covers": [],
+        "refutation": {"witnesses": [{"place": "state", "point": [1], "parameters": [0.9]}]}})],
     );
     d["status"] = json!("refuted");
     d["outcomes"] = json!({"certified": [], "refuted": [[[0, 0.9]]], "undecided": []});
@@ -226,7 +225,7 @@ fn malformed_documents_are_refused() {
     for (bad, want) in [
         (good.replacen("\"generator\"", "\"extra\": 1, \"generator\"", 1), "unknown field"),
         (good.replacen("\"generator\"", "\"format\": 2, \"generator\"", 1), "duplicate"),
-        (good.replacen("\"format_version\":2", "\"format_version\":3", 1), "version"),
+        (good.replacen("\"format_version\":3", "\"format_version\":2", 1), "version"),
         (good.replacen("\"refutation\":null", "\"refutation\":null,\"why\":0", 1), "unknown field"),
         ("[1, 2".into(), "JSON"),
     ] {
@@ -325,7 +324,7 @@ fn the_command_line() {
     let bad = file("bad.json", &certificate(bad).to_string());
     let junk = file("junk.json", "{\"format\": ");
     let mut und = claims();
-    und[0]["tiles"]["records"][0]["covers"][0]["tree"] = json!("000obb0b0bx");
+    und[0]["tiles"]["records"][0]["covers"] = json!([]);
     und[0]["tiles"]["tree"] = json!("u");
     und[0]["tiles"]["records"][0]["status"] = json!("undecided");
     und[0]["status"] = json!("undecided");

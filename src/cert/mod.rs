@@ -1,14 +1,17 @@
-//! The certificate, format 2 (`proofs/certificate-format.md`): the model in canonical form with
+//! The certificate, format 3 (`proofs/certificate-format.md`): the model in canonical form with
 //! its hash, the request, the identities proved, and per claim its tiling with every tile's
-//! covers, data and refutation. Written atomically (a temporary file renamed into place).
+//! status and proof. Written atomically (a temporary file renamed into place).
 //!
-//! Listings are bounded so that every certificate stays checkable: at most
-//! [`MAX_WITNESSES`] witnesses per tile (further refuted leaves are written as undecided — the
-//! tile is refuted by the ones kept) and at most [`MAX_UNDECIDED`] undecided boxes per tile in
-//! the informative reasons.
+//! A certified tile records its covers and data; a refuted one its refutation (at most
+//! [`MAX_WITNESSES`] witness points, or a tile-level proof) and its data, no covers; an
+//! undecided one claims nothing and records nothing. So a certificate's size is that of its
+//! certified covers, and every certificate the prover writes stays checkable. The informative
+//! part lists at most [`MAX_UNDECIDED`] undecided boxes per tile with their reasons, and the
+//! partial covers of tiles that are not certified while they fit in [`MAX_PARTIAL_COVERS`]
+//! characters per claim (for `inspect --plot`).
 
 use crate::claim::{Claim, Status};
-use crate::cover::{leaf, number, Boxd};
+use crate::cover::{number, Boxd};
 use crate::model::{canonical, Model};
 use crate::tiling::Tiling;
 use serde_json::{json, Value};
@@ -17,6 +20,11 @@ use serde_json::{json, Value};
 pub const MAX_WITNESSES: usize = 16;
 /// Undecided boxes listed per tile.
 pub const MAX_UNDECIDED: usize = 64;
+/// The longest partial cover (tree code characters over a tile's covers) a tile that is not
+/// certified keeps.
+pub const MAX_PARTIAL_COVER: usize = 1 << 15;
+/// The partial-cover characters a claim's informative part holds.
+pub const MAX_PARTIAL_COVERS: usize = 1 << 20;
 
 /// The status word.
 pub fn status_word(s: &Status) -> &'static str {
@@ -85,47 +93,43 @@ pub fn outcomes_of(tiles: &[(Boxd, &'static str)]) -> Value {
     out
 }
 
-fn tile_json(tile: &crate::tiling::Tile) -> (Value, Value) {
+fn cover_json(c: &crate::claim::CoverRecord) -> Value {
+    json!({
+        "place": c.place,
+        "root": c.tree.root.as_ref().map(|r| r.to_json()),
+        "tree": c.tree.code,
+        "ranks": c.ranks,
+    })
+}
+
+/// A tile's record and its informative part; `partial` is what is left of the claim's
+/// [`MAX_PARTIAL_COVERS`] for the informative covers of tiles that are not certified.
+fn tile_json(tile: &crate::tiling::Tile, partial: &mut usize) -> (Value, Value) {
     let o = &tile.outcome;
-    let mut witnesses = Vec::new();
-    let mut undecided = Vec::new();
-    let covers: Vec<Value> = o
+    let certified = matches!(o.status, Status::Certified);
+    let open = o
         .covers
         .iter()
-        .map(|c| {
-            let mut code: Vec<u8> = c.tree.code.clone().into_bytes();
-            // Refuted leaves beyond the kept witnesses become undecided.
-            let mut refuted_seen = 0;
-            let mut open = c.tree.open.iter();
-            for ch in code.iter_mut() {
-                if *ch == leaf::REFUTED || *ch == leaf::UNDECIDED {
-                    let Some(ol) = open.next() else { continue };
-                    if *ch == leaf::REFUTED {
-                        if refuted_seen < MAX_WITNESSES {
-                            if let Some(w) = &ol.witness {
-                                let mut w = w.clone();
-                                w["place"] = json!(c.place);
-                                w["path"] = json!(ol.path);
-                                witnesses.push(w);
-                            }
-                        } else {
-                            *ch = leaf::UNDECIDED;
-                        }
-                        refuted_seen += 1;
-                    }
-                    if *ch == leaf::UNDECIDED && undecided.len() < MAX_UNDECIDED {
-                        undecided.push(json!({"place": c.place, "path": ol.path, "box": ol.bx.to_json(), "reason": ol.reason}));
-                    }
-                }
-            }
-            json!({
-                "place": c.place,
-                "root": c.tree.root.as_ref().map(|r| r.to_json()),
-                "tree": String::from_utf8(code).unwrap_or_default(),
-                "ranks": c.ranks,
-            })
+        .flat_map(|c| c.tree.open.iter().map(move |ol| (c, ol)));
+    let witnesses: Vec<Value> = open
+        .clone()
+        .filter_map(|(c, ol)| {
+            let mut w = ol.witness.clone()?;
+            w["place"] = json!(c.place);
+            Some(w)
         })
         .collect();
+    let undecided: Vec<Value> = open
+        .filter(|(_, ol)| ol.witness.is_none())
+        .map(|(c, ol)| json!({"place": c.place, "path": ol.path, "box": ol.bx.to_json(), "reason": ol.reason}))
+        .collect();
+    let code: usize = o.covers.iter().map(|c| c.tree.code.len()).sum();
+    let partial_covers = if !certified && code > 0 && code <= *partial {
+        *partial -= code;
+        Value::Array(o.covers.iter().map(cover_json).collect())
+    } else {
+        Value::Null
+    };
     let refutation = match (&o.refutation, witnesses.is_empty()) {
         (Some(r), _) => r.clone(),
         (None, false) => json!({"witnesses": witnesses}),
@@ -135,20 +139,35 @@ fn tile_json(tile: &crate::tiling::Tile) -> (Value, Value) {
         Status::Undecided(r) => json!(r),
         _ => Value::Null,
     };
+    let covers: Vec<Value> = if certified {
+        o.covers.iter().map(cover_json).collect()
+    } else {
+        Vec::new()
+    };
+    // An undecided tile's data (an ellipsoid tried, say) is informative.
+    let (data, tried) = match o.status {
+        Status::Undecided(_) => (&None, &o.data),
+        _ => (&o.data, &None),
+    };
     (
         json!({
             "status": status_word(&o.status),
-            "data": o.data,
+            "data": data,
             "covers": covers,
             "refutation": refutation,
         }),
-        json!({"box": tile.bx.to_json(), "reason": reason, "undecided": undecided, "notes": o.notes}),
+        json!({"box": tile.bx.to_json(), "reason": reason, "undecided": undecided, "covers": partial_covers, "data": tried, "notes": o.notes}),
     )
 }
 
 /// A claim's record and its informative part.
 pub fn claim_json(model: &Model, claim: &Claim, t: &Tiling) -> (Value, Value) {
-    let (records, notes): (Vec<Value>, Vec<Value>) = t.tiles.iter().map(tile_json).unzip();
+    let mut partial = MAX_PARTIAL_COVERS;
+    let (records, notes): (Vec<Value>, Vec<Value>) = t
+        .tiles
+        .iter()
+        .map(|tile| tile_json(tile, &mut partial))
+        .unzip();
     (
         json!({
             "name": claim.name,
@@ -189,7 +208,7 @@ pub fn certificate(
     let m = canonical::model(model);
     json!({
         "format": "impactcert-certificate",
-        "format_version": 2,
+        "format_version": 3,
         "generator": concat!("impactcert ", env!("CARGO_PKG_VERSION")),
         "model_hash": canonical::hash(&m),
         "model": m,

@@ -202,13 +202,9 @@ impl Arena {
         let leaves = self.leaves();
         let mut digits = String::new();
         let mut open = Vec::new();
-        let mut boxes = Vec::new();
         let mut max_depth = 0;
         for &n in &leaves {
-            let (bx, letter) = (
-                self.bx(n).cloned().unwrap_or_else(|| self.root.clone()),
-                self.letter(n),
-            );
+            let letter = self.letter(n);
             max_depth = max_depth.max(self.depth(n));
             if letter == leaf::RANKED {
                 let r = ranks.get(&n).copied().unwrap_or(0) as usize;
@@ -217,18 +213,17 @@ impl Arena {
             if letter == leaf::UNDECIDED {
                 open.push(OpenLeaf {
                     path: String::new(),
-                    bx: bx.clone(),
+                    bx: self.bx(n).cloned().unwrap_or_else(|| self.root.clone()),
                     reason: format!("{place}: not ranked (on a cycle of the box graph, or its image is not proved in the set)"),
                     witness: None,
                 });
             }
-            boxes.push((bx, letter));
         }
         (
             Tree {
                 root: Some(self.root.clone()),
                 code: self.code(),
-                leaves: boxes,
+                leaves: leaves.len() as u64,
                 max_depth,
                 open,
                 examined: self.nodes.len() as u64,

@@ -625,7 +625,7 @@ impl Contraction {
         let grown = 4u64 << self.n.min(16);
         let attempt = |r: f64, last: Option<&(Data, CoverRecord)>| -> Option<(Data, CoverRecord)> {
             let d = Data::new(p.to_vec(), r, lambda);
-            let used = last.map_or(FIRST_ATTEMPT, |(_, c)| grown * c.tree.leaves.len() as u64);
+            let used = last.map_or(FIRST_ATTEMPT, |(_, c)| grown * c.tree.leaves);
             let limit = Budget {
                 max_leaves: trial.max_leaves.min(used.max(256)),
                 ..trial

@@ -912,6 +912,44 @@ impl TileOutcome {
     }
 }
 
+impl TileOutcome {
+    /// What is kept of a tile once proved (`cert` writes no more): a certified tile keeps its
+    /// covers; one that is not keeps at most [`MAX_WITNESSES`](crate::cert::MAX_WITNESSES)
+    /// witnesses and [`MAX_UNDECIDED`](crate::cert::MAX_UNDECIDED) undecided leaves, and its
+    /// covers' codes only when they total at most
+    /// [`MAX_PARTIAL_COVER`](crate::cert::MAX_PARTIAL_COVER) characters (an informative
+    /// picture of how far the proof got). So memory grows with the certified covers only.
+    pub fn settle(mut self) -> Self {
+        if matches!(self.status, Status::Certified) {
+            return self;
+        }
+        let small = self.covers.iter().map(|c| c.tree.code.len()).sum::<usize>()
+            <= crate::cert::MAX_PARTIAL_COVER;
+        let (mut witnesses, mut undecided) = (0, 0);
+        for c in &mut self.covers {
+            c.tree.open.retain(|o| {
+                let count = if o.witness.is_some() {
+                    &mut witnesses
+                } else {
+                    &mut undecided
+                };
+                *count += 1;
+                *count
+                    <= if o.witness.is_some() {
+                        crate::cert::MAX_WITNESSES
+                    } else {
+                        crate::cert::MAX_UNDECIDED
+                    }
+            });
+            c.tree.open.shrink_to_fit();
+            if !small {
+                c.tree.code = String::new();
+            }
+        }
+        self
+    }
+}
+
 /// The context a tile is proved in.
 #[derive(Clone)]
 pub struct Run<'a> {

@@ -75,9 +75,9 @@ pub fn run(a: &InspectArgs) -> Result<i32, Error> {
     let text = std::fs::read_to_string(&a.certificate).map_err(|e| Error::io(&a.certificate, e))?;
     let cert: Value = serde_json::from_str(&text)
         .map_err(|e| Error::input(format!("{}: not JSON: {e}", a.certificate.display())))?;
-    if cert["format"] != "impactcert-certificate" || cert["format_version"] != 2 {
+    if cert["format"] != "impactcert-certificate" || cert["format_version"] != 3 {
         return Err(Error::input(format!(
-            "{}: not an impactcert certificate of format 2",
+            "{}: not an impactcert certificate of format 3",
             a.certificate.display()
         )));
     }
@@ -161,9 +161,17 @@ pub fn run(a: &InspectArgs) -> Result<i32, Error> {
                 out.push_str(&format!(" — {r} (informative)"));
             }
             out.push('\n');
-            for cv in t["covers"].as_array().cloned().unwrap_or_default() {
+            // A tile that is not certified records no covers; its partial ones are informative.
+            let (covers, tag) = match t["covers"].as_array() {
+                Some(c) if !c.is_empty() => (c.clone(), ""),
+                _ => (
+                    note["covers"].as_array().cloned().unwrap_or_default(),
+                    " (informative)",
+                ),
+            };
+            for cv in covers {
                 out.push_str(&format!(
-                    "    cover {}: {}\n",
+                    "    cover {}: {}{tag}\n",
                     cv["place"].as_str().unwrap_or(""),
                     letters(cv["tree"].as_str().unwrap_or(""))
                 ));

@@ -200,8 +200,8 @@ pub struct Tree {
     pub root: Option<Boxd>,
     /// The pre-order code.
     pub code: String,
-    /// The leaf boxes and letters, in code order.
-    pub leaves: Vec<(Boxd, u8)>,
+    /// The number of leaves.
+    pub leaves: u64,
     /// Greatest leaf depth.
     pub max_depth: u32,
     /// Leaves that are not proved, in code order (all of them).
@@ -368,13 +368,13 @@ fn encode(
                 let found = opens[level].binary_search_by_key(&index, |o| o.0).ok();
                 if let Some((_, reason, witness)) = found.map(|k| &opens[level][k]) {
                     tree.open.push(OpenLeaf {
-                        path: path.clone(),
-                        bx: bx.clone(),
+                        path,
+                        bx,
                         reason: reason.clone(),
                         witness: witness.clone(),
                     });
                 }
-                tree.leaves.push((bx, *c));
+                tree.leaves += 1;
             }
             Node::Split { dim, child } => {
                 tree.code.push(char::from(b'0' + dim));
@@ -521,7 +521,13 @@ mod tests {
         let t = build(&decide, root.clone(), budget());
         assert!(!t.proved());
         let ls = decode(&root, &t.code).unwrap();
-        assert_eq!(ls, t.leaves);
+        assert_eq!(ls.len() as u64, t.leaves);
+        let open: Vec<&Boxd> = ls
+            .iter()
+            .filter(|l| l.1 == leaf::UNDECIDED)
+            .map(|l| &l.0)
+            .collect();
+        assert_eq!(open, t.open.iter().map(|o| &o.bx).collect::<Vec<_>>());
         let vol: f64 = ls
             .iter()
             .map(|(b, _)| (0..3).map(|d| b.hi[d] - b.lo[d]).product::<f64>())
@@ -542,7 +548,7 @@ mod tests {
                 max_leaves: 100,
             },
         );
-        assert_eq!(t.leaves.len(), 8);
+        assert_eq!(t.leaves, 8);
         assert!(t.open.iter().all(|o| o.reason.starts_with("max-depth")));
     }
 

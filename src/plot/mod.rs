@@ -7,7 +7,7 @@ use crate::eval::context::Place;
 use crate::eval::context::{compile_function, coordinates};
 use crate::model::Model;
 use plotters::prelude::*;
-use serde_json::Value;
+use serde_json::{json, Value};
 use std::path::Path;
 
 pub mod map;
@@ -324,7 +324,20 @@ pub fn draw(
         None => tiles.iter().position(|(_, l)| *l != b'c').unwrap_or(0),
     };
     let (tile, _) = &tiles[chosen];
-    let record = &records[chosen];
+    let status = records[chosen]["status"].as_str().unwrap_or("");
+    // A certified tile's covers are in its record; those of a tile that is not, with the data
+    // it tried, are informative (kept while small).
+    let note = &notes["tiles"][chosen];
+    let record = &match status {
+        "certified" => records[chosen].clone(),
+        _ if note["covers"].is_array() => json!({"data": note["data"], "covers": note["covers"]}),
+        _ => return Err(format!(
+            "claim {}: tile {} is {status} and its partial cover is too large to have been kept; \
+                 `impactcert inspect` lists its undecided boxes",
+            claim["name"].as_str().unwrap_or(""),
+            chosen + 1
+        )),
+    };
     let mid: Vec<f64> = (0..tile.dims())
         .map(|d| 0.5 * (tile.lo[d] + tile.hi[d]))
         .collect();
@@ -446,7 +459,6 @@ pub fn draw(
         Some([a, b, c, d]) => (a, b, c, d),
         None => (x0 - mx, x1 + mx, y0 - my, y1 + my),
     };
-    let status = record["status"].as_str().unwrap_or("");
     let tile_text = (0..tile.dims())
         .map(|d| {
             let r = crate::display::range(tile.lo[d], tile.hi[d]);
@@ -475,7 +487,6 @@ pub fn draw(
         |a| render(a, &scene),
         |a| render(a, &scene),
     )?;
-    let _ = notes;
     Ok(format!(
         "tile {} of {}, {} boxes",
         chosen + 1,
