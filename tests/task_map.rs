@@ -116,6 +116,38 @@ fn a_shard_proves_its_share_of_the_cells() {
     check_all(dir.path());
 }
 
+/// The task-point command over a box places its gain as a sweep's cell does, at the box's centre
+/// point: `puck` over a range and a 1 × 1 sweep of that range write the same certificate.
+#[test]
+fn a_range_gets_the_gain_of_its_one_cell_map() {
+    let (one, whole) = (tempdir(), tempdir());
+    let range = [
+        "--alpha",
+        "0.6975,0.7025",
+        "--x",
+        "10.95,11.05",
+        "--claims",
+        "spectrum",
+    ];
+    let (code, report, err) = sweep(one.path(), &[&["--sweep", "1,1"][..], &range].concat());
+    assert_eq!(code, 0, "{err}");
+    let cell = cells(&report)[0]["certificate"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    let (code, _, err) = sweep(whole.path(), &range);
+    assert_eq!(code, 0, "{err}");
+    let name = Path::new(&cell).file_name().unwrap();
+    let (a, b) = (
+        std::fs::read(&cell).unwrap(),
+        std::fs::read(whole.path().join(name)).unwrap(),
+    );
+    assert!(
+        a == b,
+        "the range's certificate differs from its one-cell map's"
+    );
+}
+
 /// Cells whose tile budget is too small are undecided, with the limit named, and their
 /// certificates are valid: the checker accepts a certificate of an undecided claim.
 #[test]

@@ -160,10 +160,15 @@ pub struct Placed {
     pub condition: f64,
 }
 
-/// The gain of the affine law (5) placing `poles` for the linearization at the middle of
-/// `params`.
+/// The gain of the affine law (5) placing `poles` for the linearization at the centre point of
+/// `params` (a box of task points gets the gain of its centre, not of the middle of interval
+/// enclosures over the box, which are wider than any point's linearization).
 pub fn place_gain(m: &Model, params: &Boxd, poles: &[poles::Pole; 4]) -> Result<Placed, Error> {
-    let (a, b) = linearization(m, params)?;
+    let centre: Vec<(f64, f64)> = crate::claim::tile_mid(params)
+        .into_iter()
+        .map(|v| (v, v))
+        .collect();
+    let (a, b) = linearization(m, &Boxd::new(&centre))?;
     let placed = poles::place(&a, &b, poles).map_err(|e| Error::input(format!("--poles: {e}")))?;
     let gain: Vec<Vec<f64>> = (0..2)
         .map(|i| (0..4).map(|j| placed.k[(i, j)]).collect())

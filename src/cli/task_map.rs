@@ -117,11 +117,7 @@ pub fn run(
                 (ex[j], ex[j + 1]),
                 (params.lo[2], params.hi[2]),
             ]);
-            let centre: Vec<(f64, f64)> = crate::claim::tile_mid(&cell)
-                .into_iter()
-                .map(|v| (v, v))
-                .collect();
-            let plan = match place_gain(m, &Boxd::new(&centre), poles) {
+            let plan = match place_gain(m, &cell, poles) {
                 Ok(placed) => {
                     let req = args.request(cell.clone(), claims.clone(), Some(placed.gain))?;
                     Ok(prove::plan(m, &req, &args)?)

@@ -331,12 +331,14 @@ pub fn draw(
     let record = &match status {
         "certified" => records[chosen].clone(),
         _ if note["covers"].is_array() => json!({"data": note["data"], "covers": note["covers"]}),
-        _ => return Err(format!(
+        _ => {
+            return Err(format!(
             "claim {}: tile {} is {status} and its partial cover is too large to have been kept; \
                  `impactcert inspect` lists its undecided boxes",
             claim["name"].as_str().unwrap_or(""),
             chosen + 1
-        )),
+        ))
+        }
     };
     let mid: Vec<f64> = (0..tile.dims())
         .map(|d| 0.5 * (tile.lo[d] + tile.hi[d]))
