@@ -168,7 +168,18 @@ pub fn run(
             })
             .collect::<Result<_, _>>()?
     };
-    let ids = identities(model, &all)?;
+    // Every identity of the model and its claims is proved (a false one refuses the model);
+    // the certificate states those of the model and of the claims it carries, which the checker
+    // re-proves, and no others.
+    let ids: Vec<String> = identities(model, &all)?
+        .into_iter()
+        .filter(|s| {
+            all.iter().all(|c| {
+                chosen.iter().any(|k| k.name == c.name)
+                    || !s.starts_with(&format!("claim {}: ", c.name))
+            })
+        })
+        .collect();
     let run = Run {
         model,
         claims: &all,
@@ -181,6 +192,8 @@ pub fn run(
         let start = Instant::now();
         let prover = claim.prover(model, &all)?;
         let name = claim.name.clone();
+        // The claim is named on the progress bar from its start, not only once a level is done.
+        progress(&name, 0, 0, 0.0);
         let t = tiling::tile(
             prover.as_ref(),
             &run,

@@ -946,6 +946,24 @@ fn a_certificate_of_another_request_is_kept_without_force() {
     // The same request again: no --force needed.
     impactcert(&other).expect(0);
     assert_valid(&p, &["certified"]);
+    // Another bound (a claim's spec, same file name), or another gain (the puck's poles).
+    let looser = [&other[..], &["--energy-loss-bound=-0.1"]].concat();
+    assert!(impactcert(&looser)
+        .expect(2)
+        .stderr
+        .contains("different request"));
+    let puck = |poles: &str| {
+        let args = [
+            "puck", "--alpha", "0.7", "--x", "11", "--apex", "31", "--claims", "spectrum",
+        ];
+        impactcert(&[&args[..], &["--poles", poles, "-q", "--out", s(dir.path())]].concat())
+    };
+    puck("0.2,0.3,0.4,0.5").expect(0);
+    puck("0.2,0.3,0.4,0.5").expect(0);
+    assert!(puck("0.1,0.2,0.3,0.4")
+        .expect(2)
+        .stderr
+        .contains("different request"));
     // --no-certificate writes nothing and never refuses.
     let empty = dir.path().join("empty");
     impactcert(&[
@@ -1578,4 +1596,46 @@ fn prove_refuses_a_closed_loop_claim_it_has_no_gain_for() {
         s(&out),
     ])
     .expect(0);
+}
+
+/// Listings are bounded per claim, so a run with thousands of undecided tiles writes a small
+/// certificate that the checker accepts: undecided tiles record nothing, and the informative
+/// undecided boxes and reasons stop at 4,096 per claim.
+#[test]
+fn many_undecided_tiles_make_a_small_certificate() {
+    let dir = tempdir();
+    impactcert(&[
+        "verify",
+        "--alpha-range",
+        "0,0.99",
+        "--claims",
+        "invariance",
+        "--max-boxes",
+        "10",
+        "--max-tiles",
+        "8192",
+        "-q",
+        "--out",
+        s(dir.path()),
+    ])
+    .expect(3);
+    let p = only_certificate(dir.path());
+    assert_valid(&p, &["undecided"]);
+    let cert = read_json(&p);
+    let records = cert["claims"][0]["tiles"]["records"].as_array().unwrap();
+    assert_eq!(records.len(), 8192);
+    assert!(records
+        .iter()
+        .all(|r| r["covers"] == serde_json::json!([]) && r["data"].is_null()));
+    let notes = cert["informative"]["claims"][0]["tiles"]
+        .as_array()
+        .unwrap();
+    let boxes: usize = notes
+        .iter()
+        .map(|n| n["undecided"].as_array().map_or(0, |a| a.len()))
+        .sum();
+    let reasons = notes.iter().filter(|n| n["reason"].is_string()).count();
+    assert_eq!((boxes, reasons), (4096, 4096));
+    let bytes = std::fs::metadata(&p).unwrap().len();
+    assert!(bytes < 4_000_000, "{bytes} bytes");
 }

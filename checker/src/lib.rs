@@ -110,8 +110,8 @@ fn check(m: &Model, c: &json::Cert) -> R<Vec<claims::Report>> {
     ensure!(names.iter().copied().eq(&c.request.claims), "the claims are not the request's");
     ensure!(model::unique(names.iter().copied()), "claims share a name");
     ensure!(names.iter().all(|n| !n.contains(':')), "schema: a claim name contains ':'");
-    // The model's identities, then each claim's in a block of its own; the identities of claims
-    // of the model that are not in this certificate cannot be derived and are counted unchecked.
+    // The model's identities, then each claim's in a block of its own, and no others: every
+    // identity a certificate states is re-proved here.
     let list = eval::model_identities(m).map_err(|e| format!("the model is refused: {e}"))?;
     let (ids, k) = (&c.identities, list.len().min(c.identities.len()));
     let i = ids.iter().zip(&list).position(|(a, b)| a != b).unwrap_or(k);
@@ -131,14 +131,10 @@ fn check(m: &Model, c: &json::Cert) -> R<Vec<claims::Report>> {
         rest.retain(|s| !s.starts_with(&pre));
         claims.push(c);
     }
-    ensure!(rest.iter().all(|s| s.starts_with("claim ")), "identity {:?} is not the checker's", rest[0]);
+    ensure!(rest.is_empty(), "identity {:?} is of no claim in this certificate", rest.first());
     let partial = c.request.shard.is_some();
     let check = |c: &mut claims::Claim| c.check(params, partial).map_err(|e| format!("claim {}: {e}", c.name));
-    let mut reports = claims.iter_mut().map(check).collect::<R<Vec<_>>>()?;
-    if let (Some(r), false) = (reports.first_mut(), rest.is_empty()) {
-        r.figures.push(format!("{} identities of claims not in this certificate not checked", rest.len()));
-    }
-    Ok(reports)
+    claims.iter_mut().map(check).collect()
 }
 
 /// Checks the certificate file at `path` (at most 256 MiB).

@@ -38,8 +38,11 @@ fn the_provers_certificates() {
     assert_eq!(statuses(&load("osc_witness")), ["refuted", "refuted"]);
     let c = check(&load("osc_attraction"));
     assert!(c.claims[1].figures.iter().any(|f| f == "N = 49 returns"), "{:?}", c.claims[1].figures);
-    let c = check(&load("osc_two"));
-    assert!(c.claims[0].figures.iter().any(|f| f.contains("2 identities of claims not in this certificate")));
+    // Every identity stated is re-proved: one of a claim not in the certificate is refused.
+    let mut v = load("osc_two");
+    v["identities"].as_array_mut().unwrap().push(json!("claim attraction: the puck never leaves the plane"));
+    let c = check(&v);
+    assert!(c.verdict == Verdict::Rejected && c.message.contains("of no claim in this certificate"), "{}", c.message);
     // A contraction ellipsoid ten times too large (L / 10): it reaches states where the branch
     // is not certain (the prover's early unsound contraction, whose ellipsoid left R, was of this
     // kind).

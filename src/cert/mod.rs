@@ -5,10 +5,12 @@
 //! A certified tile records its covers and data; a refuted one its refutation (at most
 //! [`MAX_WITNESSES`] witness points, or a tile-level proof) and its data, no covers; an
 //! undecided one claims nothing and records nothing. So a certificate's size is that of its
-//! certified covers, and every certificate the prover writes stays checkable. The informative
-//! part lists at most [`MAX_UNDECIDED`] undecided boxes per tile with their reasons, and the
-//! partial covers of tiles that are not certified while they fit in [`MAX_PARTIAL_COVERS`]
-//! characters per claim (for `inspect --plot`).
+//! certified covers and of one short record per tile, and every certificate the prover writes
+//! stays checkable. The listings are bounded per tile and per claim ([`PER_CLAIM`]): a refuted
+//! tile keeps its first witness and further ones (at most [`MAX_WITNESSES`] in all) while the
+//! claim's allowance lasts; the informative part lists at most [`MAX_UNDECIDED`] undecided boxes
+//! per tile with their reasons, the reasons of undecided tiles, and the partial covers of tiles
+//! that are not certified (for `inspect --plot`), each while the claim's allowance lasts.
 
 use crate::claim::{Claim, Status};
 use crate::cover::{number, Boxd};
@@ -23,8 +25,28 @@ pub const MAX_UNDECIDED: usize = 64;
 /// The longest partial cover (tree code characters over a tile's covers) a tile that is not
 /// certified keeps.
 pub const MAX_PARTIAL_COVER: usize = 1 << 15;
-/// The partial-cover characters a claim's informative part holds.
-pub const MAX_PARTIAL_COVERS: usize = 1 << 20;
+
+/// What is left of a claim's listings.
+#[derive(Clone, Copy, Debug)]
+pub struct Allowance {
+    /// Witnesses beyond each refuted tile's first.
+    pub witnesses: usize,
+    /// Undecided boxes listed (informative).
+    pub undecided: usize,
+    /// Reasons of undecided tiles (informative).
+    pub reasons: usize,
+    /// Bytes of partial covers (informative).
+    pub partial_bytes: usize,
+}
+
+/// A claim's listings: with 65,536 undecided tiles (the default `--max-tiles`) the certificate
+/// stays near 10 MB.
+pub const PER_CLAIM: Allowance = Allowance {
+    witnesses: 4096,
+    undecided: 4096,
+    reasons: 4096,
+    partial_bytes: 1 << 20,
+};
 
 /// The status word.
 pub fn status_word(s: &Status) -> &'static str {
@@ -102,16 +124,22 @@ fn cover_json(c: &crate::claim::CoverRecord) -> Value {
     })
 }
 
-/// A tile's record and its informative part; `partial` is what is left of the claim's
-/// [`MAX_PARTIAL_COVERS`] for the informative covers of tiles that are not certified.
-fn tile_json(tile: &crate::tiling::Tile, partial: &mut usize) -> (Value, Value) {
+/// Takes up to `n` from `left`.
+fn take(left: &mut usize, n: usize) -> usize {
+    let k = n.min(*left);
+    *left -= k;
+    k
+}
+
+/// A tile's record and its informative part, within what is `left` of the claim's allowance.
+fn tile_json(tile: &crate::tiling::Tile, left: &mut Allowance) -> (Value, Value) {
     let o = &tile.outcome;
     let certified = matches!(o.status, Status::Certified);
     let open = o
         .covers
         .iter()
         .flat_map(|c| c.tree.open.iter().map(move |ol| (c, ol)));
-    let witnesses: Vec<Value> = open
+    let mut witnesses: Vec<Value> = open
         .clone()
         .filter_map(|(c, ol)| {
             let mut w = ol.witness.clone()?;
@@ -119,24 +147,29 @@ fn tile_json(tile: &crate::tiling::Tile, partial: &mut usize) -> (Value, Value) 
             Some(w)
         })
         .collect();
-    let undecided: Vec<Value> = open
+    let extra = witnesses.len().saturating_sub(1);
+    witnesses.truncate(witnesses.len().min(1) + take(&mut left.witnesses, extra));
+    let mut undecided: Vec<Value> = open
         .filter(|(_, ol)| ol.witness.is_none())
         .map(|(c, ol)| json!({"place": c.place, "path": ol.path, "box": ol.bx.to_json(), "reason": ol.reason}))
         .collect();
-    let code: usize = o.covers.iter().map(|c| c.tree.code.len()).sum();
-    let partial_covers = if !certified && code > 0 && code <= *partial {
-        *partial -= code;
-        Value::Array(o.covers.iter().map(cover_json).collect())
-    } else {
-        Value::Null
-    };
+    undecided.truncate(take(&mut left.undecided, undecided.len()));
+    let mut partial_covers = Value::Null;
+    if !certified && o.covers.iter().any(|c| !c.tree.code.is_empty()) {
+        let covers = Value::Array(o.covers.iter().map(cover_json).collect());
+        let bytes = covers.to_string().len();
+        if bytes <= left.partial_bytes {
+            left.partial_bytes -= bytes;
+            partial_covers = covers;
+        }
+    }
     let refutation = match (&o.refutation, witnesses.is_empty()) {
         (Some(r), _) => r.clone(),
         (None, false) => json!({"witnesses": witnesses}),
         (None, true) => Value::Null,
     };
     let reason = match &o.status {
-        Status::Undecided(r) => json!(r),
+        Status::Undecided(r) if take(&mut left.reasons, 1) == 1 => json!(r),
         _ => Value::Null,
     };
     let covers: Vec<Value> = if certified {
@@ -156,17 +189,27 @@ fn tile_json(tile: &crate::tiling::Tile, partial: &mut usize) -> (Value, Value) 
             "covers": covers,
             "refutation": refutation,
         }),
-        json!({"box": tile.bx.to_json(), "reason": reason, "undecided": undecided, "covers": partial_covers, "data": tried, "notes": o.notes}),
+        informative_tile(
+            json!({"box": tile.bx.to_json(), "reason": reason, "undecided": undecided, "covers": partial_covers, "data": tried, "notes": o.notes}),
+        ),
     )
+}
+
+/// A tile's informative entry without its empty keys (null, or no undecided box).
+fn informative_tile(mut v: Value) -> Value {
+    if let Value::Object(m) = &mut v {
+        m.retain(|_, x| !x.is_null() && x.as_array().is_none_or(|a| !a.is_empty()));
+    }
+    v
 }
 
 /// A claim's record and its informative part.
 pub fn claim_json(model: &Model, claim: &Claim, t: &Tiling) -> (Value, Value) {
-    let mut partial = MAX_PARTIAL_COVERS;
+    let mut left = PER_CLAIM;
     let (records, notes): (Vec<Value>, Vec<Value>) = t
         .tiles
         .iter()
-        .map(|tile| tile_json(tile, &mut partial))
+        .map(|tile| tile_json(tile, &mut left))
         .unzip();
     (
         json!({

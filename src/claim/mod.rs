@@ -918,7 +918,8 @@ impl TileOutcome {
     /// witnesses and [`MAX_UNDECIDED`](crate::cert::MAX_UNDECIDED) undecided leaves, and its
     /// covers' codes only when they total at most
     /// [`MAX_PARTIAL_COVER`](crate::cert::MAX_PARTIAL_COVER) characters (an informative
-    /// picture of how far the proof got). So memory grows with the certified covers only.
+    /// picture of how far the proof got; `cert` writes them while the claim's allowance lasts).
+    /// So memory grows with the certified covers only.
     pub fn settle(mut self) -> Self {
         if matches!(self.status, Status::Certified) {
             return self;

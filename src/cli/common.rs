@@ -290,12 +290,15 @@ pub fn parameter_box(model: &Model, settings: &[(String, (f64, f64))]) -> Result
 
 /// Checks that `dir/name` can be written, before anything is proved: the directory is created
 /// (or exists), a probe file can be written there, and an existing certificate there is of the
-/// same request (model hash and request), unless `force`.
+/// same request (model hash, request, every claim's spec — a claim's bound, say — and the
+/// feedback gain its tiles carry), unless `force`.
 pub fn prepare_output(
     dir: &Path,
     name: &str,
     model_hash: &str,
     request: &serde_json::Value,
+    specs: &[serde_json::Value],
+    gain: Option<&Vec<Vec<f64>>>,
     force: bool,
 ) -> Result<PathBuf, Error> {
     if dir.exists() && !dir.is_dir() {
@@ -313,7 +316,17 @@ pub fn prepare_output(
         let same = std::fs::read_to_string(&path)
             .ok()
             .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-            .is_some_and(|v| v["model_hash"] == model_hash && v["request"] == *request);
+            .is_some_and(|v| {
+                let theirs = v["claims"].as_array().map(|c| c.iter().map(|c| &c["spec"]));
+                v["model_hash"] == model_hash
+                    && v["request"] == *request
+                    && theirs.is_some_and(|t| t.eq(specs.iter()))
+                    && gain.is_none_or(|g| {
+                        gains(&v["claims"])
+                            .iter()
+                            .all(|x| **x == serde_json::json!(g))
+                    })
+            });
         if !same {
             return Err(Error::input(format!(
                 "{} exists and is the certificate of a different request (use --force to replace it, or another --out)",
@@ -322,6 +335,19 @@ pub fn prepare_output(
         }
     }
     Ok(path)
+}
+
+/// Every `gain` a certificate's tile data carry (a closed-loop claim's, or the one of the
+/// contraction claim it is about).
+fn gains(v: &serde_json::Value) -> Vec<&serde_json::Value> {
+    match v {
+        serde_json::Value::Object(m) => m
+            .iter()
+            .flat_map(|(k, x)| if k == "gain" { vec![x] } else { gains(x) })
+            .collect(),
+        serde_json::Value::Array(a) => a.iter().flat_map(gains).collect(),
+        _ => Vec::new(),
+    }
 }
 
 /// A file-name-safe rendering of an end of a proved range: the shortest decimal that rounds
@@ -372,8 +398,11 @@ impl Progress {
         if let Ok(mut s) = self.state.lock() {
             *s = (claim.to_string(), share);
         }
-        self.bar
-            .set_message(format!("{claim}: {tiles} tiles, {boxes} boxes"));
+        self.bar.set_message(format!(
+            "{claim}: {tiles} tile{}, {boxes} box{}",
+            if tiles == 1 { "" } else { "s" },
+            if boxes == 1 { "" } else { "es" }
+        ));
         self.bar
             .set_position((index as f64 * 1000.0 + share.clamp(0.0, 1.0) * 1000.0) as u64);
     }

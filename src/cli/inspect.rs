@@ -36,6 +36,9 @@ pub struct InspectArgs {
     /// How many undecided boxes to list per tile.
     #[arg(long, value_name = "N", default_value_t = 8)]
     pub boxes: usize,
+    /// How many tiles to list per claim (the outcomes above them cover every tile).
+    #[arg(long, value_name = "N", default_value_t = 32)]
+    pub tiles: usize,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
@@ -146,12 +149,21 @@ pub fn run(a: &InspectArgs) -> Result<i32, Error> {
             .cloned()
             .unwrap_or_default();
         let tile_notes = n["tiles"].as_array().cloned().unwrap_or_default();
+        let mut listed = 0;
         for (k, t) in records.iter().enumerate() {
             let note = tile_notes.get(k).cloned().unwrap_or(Value::Null);
             let status = t["status"].as_str().unwrap_or("");
             if status == "certified" && records.len() > 4 {
                 continue;
             }
+            if listed == a.tiles {
+                out.push_str(&format!(
+                    "  … tiles after tile {k} not listed (--tiles raises {})\n",
+                    a.tiles
+                ));
+                break;
+            }
+            listed += 1;
             out.push_str(&format!(
                 "  tile {} ({}): {status}",
                 k + 1,

@@ -289,11 +289,17 @@ pub fn run(a: &MergeArgs) -> Result<i32, Error> {
                 .map(|(base, _)| format!("{base}.json"))
         })
         .ok_or_else(|| Error::input("the parts' names do not end in _shard-I-of-N.json"))?;
+    let specs: Vec<Value> = merged["claims"]
+        .as_array()
+        .map(|c| c.iter().map(|c| c["spec"].clone()).collect())
+        .unwrap_or_default();
     let path = common::prepare_output(
         &a.out,
         &name,
         merged["model_hash"].as_str().unwrap_or(""),
         &merged["request"],
+        &specs,
+        None,
         a.force,
     )?;
     let text = serde_json::to_string(&merged).map_err(|e| Error::input(e.to_string()))?;

@@ -53,8 +53,8 @@ pub enum Command {
     Prove(prove::ProveArgs),
     /// The relaxation-oscillator juggler (models/oscillator.toml) over a range of the
     /// restitution α: energy-loss, invariance, contraction and attraction prove e1 globally
-    /// asymptotically stable (proofs/README.md); above α = 1/3 attraction is refuted by
-    /// certified period-2 orbits.
+    /// asymptotically stable on [0, 0.3333333324] (proofs/README.md); on [0.333333334, 0.99]
+    /// attraction is refuted by certified period-2 orbits.
     Verify(verify::VerifyArgs),
     /// The puck juggler (models/puck.toml) at a task point: the fixed point (Proposition 3.1),
     /// controllability (Proposition 3.2, also over parameter boxes), the spectrum of the closed

@@ -134,8 +134,19 @@ pub fn plan(model: &Model, req: &Request, args: &RunArgs) -> Result<Plan, Error>
         None
     } else {
         let request = crate::cert::request(&req.params, &names, run::budgets(&req), None);
+        let specs: Vec<serde_json::Value> = names
+            .iter()
+            .filter_map(|n| crate::claim::Claim::find(&all, n))
+            .map(|c| c.spec_json(model))
+            .collect();
         Some(common::prepare_output(
-            &args.out, &name, &hash, &request, args.force,
+            &args.out,
+            &name,
+            &hash,
+            &request,
+            &specs,
+            req.gain.as_ref(),
+            args.force,
         )?)
     };
     Ok(Plan {
