@@ -22,6 +22,8 @@ pub const TOP_LEVELS: u32 = 4;
 pub struct Tile {
     /// The parameter box.
     pub bx: Boxd,
+    /// Its top tile (the unit of `--shard`).
+    pub top: usize,
     /// The outcome.
     pub outcome: TileOutcome,
 }
@@ -272,6 +274,7 @@ pub fn tile(
                     nodes.push(Node::Leaf(Some(outcomes.len())));
                     outcomes.push(Tile {
                         bx: p.bx,
+                        top: p.top,
                         outcome: o,
                     });
                 }

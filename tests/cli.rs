@@ -1598,13 +1598,14 @@ fn prove_refuses_a_closed_loop_claim_it_has_no_gain_for() {
     .expect(0);
 }
 
-/// Listings are bounded per claim, so a run with thousands of undecided tiles writes a small
+/// Listings are bounded per top tile, so a run with thousands of undecided tiles writes a small
 /// certificate that the checker accepts: undecided tiles record nothing, and the informative
-/// undecided boxes and reasons stop at 4,096 per claim.
+/// undecided boxes and reasons stop at 256 per top tile (4,096 per claim). Two shards, merged,
+/// list exactly what the whole run lists.
 #[test]
 fn many_undecided_tiles_make_a_small_certificate() {
     let dir = tempdir();
-    impactcert(&[
+    let run = [
         "verify",
         "--alpha-range",
         "0,0.99",
@@ -1615,11 +1616,28 @@ fn many_undecided_tiles_make_a_small_certificate() {
         "--max-tiles",
         "8192",
         "-q",
-        "--out",
-        s(dir.path()),
-    ])
-    .expect(3);
+    ];
+    impactcert(&[&run[..], &["--out", s(dir.path())]].concat()).expect(3);
     let p = only_certificate(dir.path());
+    let parts = tempdir();
+    let mut files = Vec::new();
+    for k in ["1/2", "2/2"] {
+        impactcert(&[&run[..], &["--shard", k, "--out", s(parts.path())]].concat()).expect(3);
+    }
+    for f in std::fs::read_dir(parts.path()).unwrap() {
+        files.push(f.unwrap().path());
+    }
+    files.sort();
+    let merged = tempdir();
+    let mut args = vec!["merge"];
+    args.extend(files.iter().map(|f| s(f)));
+    args.extend(["--out", s(merged.path())]);
+    impactcert(&args).expect(0);
+    let m = only_certificate(merged.path());
+    assert!(
+        std::fs::read(&m).unwrap() == std::fs::read(&p).unwrap(),
+        "the merge differs"
+    );
     assert_valid(&p, &["undecided"]);
     let cert = read_json(&p);
     let records = cert["claims"][0]["tiles"]["records"].as_array().unwrap();

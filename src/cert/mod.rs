@@ -6,11 +6,12 @@
 //! [`MAX_WITNESSES`] witness points, or a tile-level proof) and its data, no covers; an
 //! undecided one claims nothing and records nothing. So a certificate's size is that of its
 //! certified covers and of one short record per tile, and every certificate the prover writes
-//! stays checkable. The listings are bounded per tile and per claim ([`PER_CLAIM`]): a refuted
+//! stays checkable. The listings are bounded per tile and per top tile ([`PER_TOP_TILE`], the
+//! unit of `--shard`, so that a sharded run lists exactly what the whole run does): a refuted
 //! tile keeps its first witness and further ones (at most [`MAX_WITNESSES`] in all) while the
-//! claim's allowance lasts; the informative part lists at most [`MAX_UNDECIDED`] undecided boxes
-//! per tile with their reasons, the reasons of undecided tiles, and the partial covers of tiles
-//! that are not certified (for `inspect --plot`), each while the claim's allowance lasts.
+//! allowance lasts; the informative part lists at most [`MAX_UNDECIDED`] undecided boxes per
+//! tile with their reasons, the reasons of undecided tiles, and the partial covers of tiles
+//! that are not certified (for `inspect --plot`), each while the allowance lasts.
 
 use crate::claim::{Claim, Status};
 use crate::cover::{number, Boxd};
@@ -39,13 +40,13 @@ pub struct Allowance {
     pub partial_bytes: usize,
 }
 
-/// A claim's listings: with 65,536 undecided tiles (the default `--max-tiles`) the certificate
-/// stays near 10 MB.
-pub const PER_CLAIM: Allowance = Allowance {
-    witnesses: 4096,
-    undecided: 4096,
-    reasons: 4096,
-    partial_bytes: 1 << 20,
+/// The listings of a top tile (a claim has at most 16): with 65,536 undecided tiles (the
+/// default `--max-tiles`) a certificate stays near 10 MB.
+pub const PER_TOP_TILE: Allowance = Allowance {
+    witnesses: 256,
+    undecided: 256,
+    reasons: 256,
+    partial_bytes: 1 << 16,
 };
 
 /// The status word.
@@ -205,11 +206,16 @@ fn informative_tile(mut v: Value) -> Value {
 
 /// A claim's record and its informative part.
 pub fn claim_json(model: &Model, claim: &Claim, t: &Tiling) -> (Value, Value) {
-    let mut left = PER_CLAIM;
+    let mut left = (usize::MAX, PER_TOP_TILE);
     let (records, notes): (Vec<Value>, Vec<Value>) = t
         .tiles
         .iter()
-        .map(|tile| tile_json(tile, &mut left))
+        .map(|tile| {
+            if tile.top != left.0 {
+                left = (tile.top, PER_TOP_TILE);
+            }
+            tile_json(tile, &mut left.1)
+        })
         .unzip();
     (
         json!({

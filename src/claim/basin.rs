@@ -106,7 +106,7 @@ impl TileProver for Prover {
                     format!(": {}", r.strip_prefix("max-boxes: ").unwrap_or(r))
                 });
                 stopped = format!(
-                    "the shell of radius {r:.3e} is not proved mapped into radius {inner:.3e} within an attempt's {} boxes{why}",
+                    "the shell of radius {r:.3e} is not proved mapped into radius {inner:.3e} within an attempt's {} boxes (a quarter of max-boxes){why}",
                     trial.max_leaves
                 );
                 break;

@@ -713,7 +713,7 @@ impl Contraction {
                     .iter()
                     .fold(o.reason.as_str(), |r, p| r.strip_prefix(p).unwrap_or(r));
                 let n = first.max_leaves;
-                format!("{what} is not proved within an attempt's {n} boxes: {why}")
+                format!("{what} is not proved within the search's first attempt of {n} boxes (its own budget: no flag raises it; a smaller parameter tile, or another shape or gain, may help): {why}")
             }
             None => format!("{what} is proved, but not the tile's conditions (λ < 1, L triangular with a positive diagonal, the centre in the domain)"),
         }

@@ -929,18 +929,13 @@ impl TileOutcome {
         let (mut witnesses, mut undecided) = (0, 0);
         for c in &mut self.covers {
             c.tree.open.retain(|o| {
-                let count = if o.witness.is_some() {
-                    &mut witnesses
+                let (count, most) = if o.witness.is_some() {
+                    (&mut witnesses, crate::cert::MAX_WITNESSES)
                 } else {
-                    &mut undecided
+                    (&mut undecided, crate::cert::MAX_UNDECIDED)
                 };
                 *count += 1;
-                *count
-                    <= if o.witness.is_some() {
-                        crate::cert::MAX_WITNESSES
-                    } else {
-                        crate::cert::MAX_UNDECIDED
-                    }
+                *count <= most
             });
             c.tree.open.shrink_to_fit();
             if !small {
