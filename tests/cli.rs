@@ -1657,3 +1657,45 @@ fn many_undecided_tiles_make_a_small_certificate() {
     let bytes = std::fs::metadata(&p).unwrap().len();
     assert!(bytes < 4_000_000, "{bytes} bytes");
 }
+
+/// A tile the tiling may not split further says which tiling limit stopped it, beside the box
+/// limit that left it undecided.
+#[test]
+fn the_tiling_limits_are_named_too() {
+    for (flag, value, says) in [
+        ("--max-total-boxes", "200", "max-total-boxes: no more boxes"),
+        (
+            "--min-tile-width",
+            "0.1",
+            "min-tile-width: the tile is not split further",
+        ),
+        ("--max-tiles", "16", "max-tiles: no more tiles"),
+    ] {
+        let r = impactcert(&[
+            "verify",
+            "--alpha-range",
+            "0,0.99",
+            "--claims",
+            "invariance",
+            "--max-boxes",
+            "10",
+            flag,
+            value,
+            "--format",
+            "json",
+            "--no-certificate",
+            "-q",
+        ])
+        .expect(3);
+        let j = r.json();
+        let tiles = j["claims"][0]["undecided_tiles"].as_array().unwrap();
+        assert!(!tiles.is_empty());
+        for t in tiles {
+            let reason = t["reason"].as_str().unwrap();
+            assert!(
+                reason.contains(says) && reason.contains("max-boxes"),
+                "{flag}: {reason}"
+            );
+        }
+    }
+}
