@@ -854,3 +854,35 @@ proptest! {
         random_edit(&c.orbit, &splice(&c.orbit, pos, len, &with))?;
     }
 }
+
+/// Issue 9, finding 1, on the committed puck certificate: the ż half-width of S_r is
+/// r/‖L₄‖ (row 4 of L), not r/L₄₄. The two differ here by 1.5·10⁻¹² (L₄'s off-diagonal entries
+/// are ~10⁻⁷), and the checker refuses the r/L₄₄ value (before any cover is re-checked).
+#[test]
+fn the_puck_half_width_is_checked_against_the_whole_row() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("certificates/puck_alpha-0.7_xs-11_h-31.json");
+    let v0: Value = serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap();
+    let claim = &v0["claims"][3];
+    assert_eq!(claim["kind"], "ellipsoid-invariance");
+    let d = &claim["tiles"]["records"][0]["data"];
+    let row: Vec<f64> = (0..4).map(|j| d["L"][3][j].as_f64().unwrap()).collect();
+    let (r, stored) = (
+        d["radius"].as_f64().unwrap(),
+        d["half_widths"][3].as_f64().unwrap(),
+    );
+    let by_row = r / row.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let by_diagonal = r / row[3];
+    assert!(
+        stored <= by_row * (1.0 + 1e-15) && by_diagonal > by_row + 1e-12,
+        "{stored} {by_row} {by_diagonal}"
+    );
+    let mut v = v0.clone();
+    v["claims"][3]["tiles"]["records"][0]["data"]["half_widths"][3] = json!(by_diagonal);
+    let c = rejected("r/L44", &v);
+    assert!(
+        c.message.contains("claim invariance") && c.message.contains("half-width"),
+        "{}",
+        c.message
+    );
+}
