@@ -171,15 +171,13 @@ pub fn run(
     // Every identity of the model and its claims is proved (a false one refuses the model);
     // the certificate states those of the model and of the claims it carries, which the checker
     // re-proves, and no others.
-    let ids: Vec<String> = identities(model, &all)?
-        .into_iter()
-        .filter(|s| {
-            all.iter().all(|c| {
-                chosen.iter().any(|k| k.name == c.name)
-                    || !s.starts_with(&format!("claim {}: ", c.name))
-            })
-        })
+    let absent: Vec<String> = all
+        .iter()
+        .filter(|c| chosen.iter().all(|k| k.name != c.name))
+        .map(|c| format!("claim {}: ", c.name))
         .collect();
+    let mut ids = identities(model, &all)?;
+    ids.retain(|s| absent.iter().all(|p| !s.starts_with(p)));
     let run = Run {
         model,
         claims: &all,

@@ -731,9 +731,7 @@ impl<'m> Claim<'m> {
                 (Some(r), true) => tree.rank(r)?,
                 _ => return Err("schema: ranks are given exactly for the place covers of attraction".into()),
             }
-            let root = m.coords(place).iter().map(|_| [f64::NEG_INFINITY, f64::INFINITY]).collect::<Bx>();
-            let root = place
-                .map_or(Some(root), |c| m.charts[c].bx.iter().map(|s| Some([s[0].exact()?, s[1].exact()?])).collect());
+            let root = m.place_root(place);
             let name = if k < first { "ellipsoid" } else { m.place_name(place) };
             let ok = j.place == name && (k < first || Some(&j.root.0) == root.as_ref());
             ensure!(ok, "cover {k}: place {} and root {} are not {name} and its box", j.place, show(&j.root.0),);
@@ -938,11 +936,8 @@ impl<'m> Claim<'m> {
                     let k = self.places.iter().position(|pl| m.place_name(*pl) == w.place);
                     let k = k.ok_or(format!("witness: no place {:?}", w.place))?;
                     // A chart's point lies in the chart's box (where its map is proved).
-                    let root = self.places[k].map_or(Some(vec![[f64::NEG_INFINITY, f64::INFINITY]; n]), |c| {
-                        m.charts[c].bx.iter().map(|s| Some([s[0].exact()?, s[1].exact()?])).collect()
-                    });
                     ensure!(
-                        in_tile(&w.parameters) && root.is_some_and(|b| meets(&xb, &b)),
+                        in_tile(&w.parameters) && m.place_root(self.places[k]).is_some_and(|b| meets(&xb, &b)),
                         "witness: its parameters are not in the tile or its point not in the box of {}",
                         w.place
                     );

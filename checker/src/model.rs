@@ -331,6 +331,12 @@ impl Model {
             (0..self.charts.len()).map(Some).collect()
         }
     }
+    /// A place's root box: a chart's box (None if an end is not exactly binary64) or the whole
+    /// state space.
+    pub fn place_root(&self, p: Option<usize>) -> Option<Vec<[f64; 2]>> {
+        let whole = || Some(vec![[f64::NEG_INFINITY, f64::INFINITY]; self.state.len()]);
+        p.map_or_else(whole, |c| self.charts[c].bx.iter().map(|s| Some([s[0].exact()?, s[1].exact()?])).collect())
+    }
     /// A place's coordinates.
     pub fn coords(&self, p: Option<usize>) -> Vec<&String> {
         p.map_or_else(|| self.state.iter().map(|v| &v.name).collect(), |c| self.charts[c].coords.iter().collect())

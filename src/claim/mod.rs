@@ -910,9 +910,7 @@ impl TileOutcome {
             notes: Value::Null,
         }
     }
-}
 
-impl TileOutcome {
     /// What is kept of a tile once proved (`cert` writes no more): a certified tile keeps its
     /// covers; one that is not keeps at most [`MAX_WITNESSES`](crate::cert::MAX_WITNESSES)
     /// witnesses and [`MAX_UNDECIDED`](crate::cert::MAX_UNDECIDED) undecided leaves, and its

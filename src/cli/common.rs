@@ -322,9 +322,8 @@ pub fn prepare_output(
                     && v["request"] == *request
                     && theirs.is_some_and(|t| t.eq(specs.iter()))
                     && gain.is_none_or(|g| {
-                        gains(&v["claims"])
-                            .iter()
-                            .all(|x| **x == serde_json::json!(g))
+                        let g = serde_json::json!(g);
+                        gains(&v["claims"]).into_iter().all(|x| *x == g)
                     })
             });
         if !same {

@@ -325,19 +325,18 @@ pub fn draw(
     };
     let (tile, _) = &tiles[chosen];
     let status = records[chosen]["status"].as_str().unwrap_or("");
-    // A certified tile's covers are in its record; those of a tile that is not, with the data
-    // it tried, are informative (kept while small).
+    // A certified tile's covers are in its record; those of a tile that is not are informative
+    // (kept while small), with its data: a refuted tile's in its record, an undecided one's
+    // (what it tried) in the informative entry.
     let note = &notes["tiles"][chosen];
     let record = &match status {
         "certified" => records[chosen].clone(),
-        _ if note["covers"].is_array() => json!({"data": note["data"], "covers": note["covers"]}),
         _ => {
-            return Err(format!(
-            "claim {}: tile {} is {status} and its partial cover is too large to have been kept; \
-                 `impactcert inspect` lists its undecided boxes",
-            claim["name"].as_str().unwrap_or(""),
-            chosen + 1
-        ))
+            let data = match &records[chosen]["data"] {
+                Value::Null => note["data"].clone(),
+                d => d.clone(),
+            };
+            json!({"data": data, "covers": note["covers"].as_array().cloned().unwrap_or_default()})
         }
     };
     let mid: Vec<f64> = (0..tile.dims())
@@ -412,9 +411,15 @@ pub fn draw(
         }
     }
     if shapes.is_empty() {
+        let why = if status == "certified" {
+            ""
+        } else {
+            " (a tile that is not certified keeps its partial cover only while it is small; `impactcert inspect` lists its undecided boxes)"
+        };
         return Err(format!(
-            "claim {}: the tile has no cover to draw in the state plane",
-            claim["name"].as_str().unwrap_or("")
+            "claim {}: tile {} ({status}) has no cover to draw in the state plane{why}",
+            claim["name"].as_str().unwrap_or(""),
+            chosen + 1
         ));
     }
     // The window: the undecided and refuted leaves if there are any (with a wide margin), else
