@@ -4,11 +4,11 @@
 # the certificate the unsharded run writes, byte for byte.
 #
 #   sbatch --array=1-4 examples/slurm.sbatch            # the shards
-#   sbatch --dependency=afterok:JOBID --wrap 'impactcert merge parts/*.json --out .'
+#   sbatch --dependency=afterok:JOBID --kill-on-invalid-dep=yes --wrap 'impactcert merge parts/*.json --out .'
 #
-# Tested without a Slurm cluster by running it with SLURM_ARRAY_TASK_ID=1..4 and
-# SLURM_ARRAY_TASK_COUNT=4 set by hand (what sbatch sets for each array task), then merging:
-#   for i in 1 2 3 4; do SLURM_ARRAY_TASK_ID=$i SLURM_ARRAY_TASK_COUNT=4 bash examples/slurm.sbatch; done
+# Tested on a real one-node Slurm 22.05.8 cluster (Debian's slurm-wlm) by
+# examples/slurm-single-node.sh, which starts munged, slurmctld and slurmd, submits this array
+# and the merge, and compares the merge with the committed certificate byte for byte.
 #SBATCH --job-name=impactcert
 #SBATCH --cpus-per-task=2
 #SBATCH --time=01:00:00
