@@ -625,16 +625,20 @@ mod tests {
     }
 
     /// sinc, sinc' and sinc'' at x with 200-bit MPFR from sin and cos (x ≠ 0; the limits at 0).
+    /// sinc⁽ⁿ⁾(x) to at least 200 bits: the closed forms cancel about 2·log₂(1/|x|) bits near
+    /// 0, which the working precision adds.
     fn sinc_ref(x: f64, n: u32) -> Float {
-        const P: u32 = 200;
+        let lost = if x == 0.0 { 0 } else { 2 * (-x.abs().log2()).max(0.0) as u32 };
+        let p = 200 + lost;
         if x == 0.0 {
-            return Float::with_val(P, [1.0, 0.0, -1.0 / 3.0][n as usize]);
+            // sinc(0) = 1, sinc'(0) = 0, sinc''(0) = −1/3 (exactly, not the double nearest it).
+            return [Float::with_val(p, 1), Float::new(p), Float::with_val(p, -1) / 3u32][n as usize].clone();
         }
-        let x = Float::with_val(P, x);
-        let (s, c) = (Float::with_val(P, x.sin_ref()), Float::with_val(P, x.cos_ref()));
-        let f0 = Float::with_val(P, &s / &x);
-        let f1 = Float::with_val(P, &c - &f0) / &x;
-        let f2 = (Float::with_val(P, -&s) - Float::with_val(P, 2 * &f1)) / &x;
+        let x = Float::with_val(p, x);
+        let (s, c) = (Float::with_val(p, x.sin_ref()), Float::with_val(p, x.cos_ref()));
+        let f0 = Float::with_val(p, &s / &x);
+        let f1 = Float::with_val(p, &c - &f0) / &x;
+        let f2 = (Float::with_val(p, -&s) - Float::with_val(p, 2 * &f1)) / &x;
         [f0, f1, f2][n as usize].clone()
     }
 
@@ -660,7 +664,7 @@ mod tests {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
         #[test]
         fn sinc_encloses_200_bits(
-            x in proptest::prop_oneof![-1e-6f64..1e-6, -1.5f64..1.5, -50.0f64..50.0],
+            x in proptest::prop_oneof![proptest::strategy::Just(0.0), -1e-12f64..1e-12, -1e-6f64..1e-6, -1.5f64..1.5, -50.0f64..50.0],
             w in 0.0f64..1e-3,
             n in 0u32..3,
         ) {
