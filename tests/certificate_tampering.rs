@@ -794,14 +794,17 @@ fn splice(base: &Value, pos: usize, len: usize, with: &[u8]) -> Vec<u8> {
 }
 
 /// A random edit: never a panic; not JSON → malformed; the same document outside
-/// `informative` → valid with the same outcomes; and a valid edited certificate never reports
-/// other outcomes than the original (an edit cannot make it claim more).
+/// `informative` → valid with the same report; and a valid edited certificate never reports
+/// other statuses or outcome boxes than the original (an edit cannot make it claim more).
 fn random_edit(base: &Value, bytes: &[u8]) -> Result<(), TestCaseError> {
+    // Without the panic guard of `check_bytes`: a panic fails the test case.
     let r = check_inner(bytes);
-    prop_assert!(!r.message.contains("internal error"), "{}", r.message);
     match serde_json::from_slice::<Value>(bytes) {
         // (Invalid UTF-8 inside `informative` passes: `invalid_utf8_is_malformed_everywhere`.)
         Err(_) if std::str::from_utf8(bytes).is_err() => {}
+        // (A number out of binary64's range inside `informative` is skipped unread by the
+        // checker, as every informative value is.)
+        Err(e) if e.to_string().contains("out of range") => {}
         Err(_) => prop_assert_eq!(r.verdict, Verdict::Malformed, "{}", r.message),
         Ok(mut v) => {
             let mut b = base.clone();
@@ -811,9 +814,21 @@ fn random_edit(base: &Value, bytes: &[u8]) -> Result<(), TestCaseError> {
             }
             if v == b {
                 prop_assert_eq!(r.verdict, Verdict::Valid, "{}", r.message);
-            }
-            if r.verdict == Verdict::Valid {
                 prop_assert_eq!(outcomes(&r), outcomes(&check(base)));
+            }
+            // An edited figure (a larger λ below 1, a smaller half-width) is re-proved and
+            // reported as edited: only the statuses and the outcome boxes must stay.
+            let without_figures = |mut o: Value| {
+                o.as_array_mut().into_iter().flatten().for_each(|c| {
+                    c.as_object_mut().map(|c| c.remove("figures"));
+                });
+                o
+            };
+            if r.verdict == Verdict::Valid {
+                prop_assert_eq!(
+                    without_figures(outcomes(&r)),
+                    without_figures(outcomes(&check(base)))
+                );
             }
         }
     }

@@ -47,7 +47,8 @@ fn simulate(alpha: f64, beta: f64, v: f64) -> Period {
     let tiny = 1e-12;
     for _ in 0..16 {
         // The first time in [t0, 2) at which the gap is closed with the ball approaching.
-        let event = if gap(t0, y0, w, t0) <= tiny && closing(t0, y0, w, t0) {
+        // (Right after an impact the gap is exactly 0, and separating.)
+        let event = if gap(t0, y0, w, t0) <= 0.0 && closing(t0, y0, w, t0) {
             Some(t0)
         } else {
             let steps = 512;

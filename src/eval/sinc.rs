@@ -166,9 +166,10 @@ mod tests {
 
     const P: u32 = 200;
 
-    /// sinc⁽ⁿ⁾(x) at 200 bits for n ≤ 2 from the closed forms (x ≠ 0), or the series at 0.
+    /// sinc⁽ⁿ⁾(x) to at least 200 bits for n ≤ 2 from the closed forms (x ≠ 0), or the series
+    /// at 0. The closed forms cancel about 2·log₂(1/|x|) + 1 bits near 0, which the working
+    /// precision adds (with room to spare).
     fn reference(x: f64, n: u32) -> Float {
-        let xf = Float::with_val(P, x);
         if x == 0.0 {
             return match n {
                 0 => Float::with_val(P, 1),
@@ -176,20 +177,22 @@ mod tests {
                 _ => Float::with_val(P, -1) / 3u32,
             };
         }
+        let p = P + 3 * (-x.abs().log2()).max(0.0) as u32 + 8;
+        let xf = Float::with_val(p, x);
         let (s, c) = (
-            Float::with_val(P, xf.sin_ref()),
-            Float::with_val(P, xf.cos_ref()),
+            Float::with_val(p, xf.sin_ref()),
+            Float::with_val(p, xf.cos_ref()),
         );
         match n {
             0 => s / &xf,
             // (x cos x − sin x)/x²
-            1 => (Float::with_val(P, &xf * &c) - &s) / Float::with_val(P, (&xf).pow(2u32)),
+            1 => (Float::with_val(p, &xf * &c) - &s) / Float::with_val(p, (&xf).pow(2u32)),
             // −sin x/x − 2 cos x/x² + 2 sin x/x³
             _ => {
-                let x2 = Float::with_val(P, (&xf).pow(2u32));
-                let x3 = Float::with_val(P, (&xf).pow(3u32));
-                -Float::with_val(P, &s / &xf) - Float::with_val(P, 2 * c / x2)
-                    + Float::with_val(P, 2 * s / x3)
+                let x2 = Float::with_val(p, (&xf).pow(2u32));
+                let x3 = Float::with_val(p, (&xf).pow(3u32));
+                -Float::with_val(p, &s / &xf) - Float::with_val(p, 2 * c / x2)
+                    + Float::with_val(p, 2 * s / x3)
             }
         }
     }
@@ -215,6 +218,8 @@ mod tests {
 
     fn point() -> impl Strategy<Value = f64> {
         prop_oneof![
+            Just(0.0),
+            -1e-12f64..1e-12,
             -1e-6f64..1e-6,
             -1.5f64..1.5,
             -50.0f64..50.0,
