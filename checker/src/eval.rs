@@ -76,7 +76,9 @@ impl Prog {
     /// Evaluates every slot (`vals` is reused: resized once).
     pub fn eval<T: Num>(&self, inputs: &[T], vals: &mut Vec<T>) {
         if vals.len() != self.ops.len() {
-            *vals = vec![T::bad(); self.ops.len()];
+            // Every slot is written before it is read; the placeholder only needs PREC-bit
+            // endpoints (a dual's `bad` would allocate BAD_LEN derivatives per slot).
+            *vals = vec![T::lift(&Iv::bad()); self.ops.len()];
         }
         for i in 0..self.ops.len() {
             match self.ops[i] {
@@ -89,7 +91,10 @@ impl Prog {
         let (v, rest) = vals.split_at_mut(i);
         let Some(out) = rest.first_mut() else { return };
         match self.ops[i] {
-            Op::In(k) => out.clone_from(inputs.get(k).unwrap_or(&T::bad())),
+            Op::In(k) => match inputs.get(k) {
+                Some(x) => out.clone_from(x),
+                None => *out = T::bad(),
+            },
             Op::K(c) => out.set_q(&self.consts[c]),
             Op::Pi => *out = T::pi(),
             Op::Bin(o, a, b) => out.bin(o, &v[a], &v[b]),

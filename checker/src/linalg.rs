@@ -10,16 +10,22 @@ fn zero<T: Num>() -> T {
     T::q(&Rational::new())
 }
 
-/// a·b.
+/// a·b: each entry the sum Σₖ aᵢₖbₖⱼ accumulated from 0 in k's order (in place, in two
+/// alternating accumulators).
 pub fn mat_mul<T: Num>(a: &[Vec<T>], b: &[Vec<T>]) -> Vec<Vec<T>> {
     let m = b.first().map_or(0, Vec::len);
-    a.iter()
-        .map(|row| {
-            (0..m)
-                .map(|j| row.iter().zip(b).fold(zero(), |s, (x, r)| op(BOp::Add, &s, &op(BOp::Mul, x, &r[j]))))
-                .collect()
-        })
-        .collect()
+    let (mut t, mut acc) = (zero::<T>(), [zero::<T>(), zero::<T>()]);
+    let mut entry = |row: &[T], j: usize| {
+        acc[0].set_q(&Rational::new());
+        for (k, (x, r)) in row.iter().zip(b).enumerate() {
+            t.bin(BOp::Mul, x, &r[j]);
+            let [s0, s1] = &mut acc;
+            let (from, to) = if k % 2 == 0 { (&*s0, s1) } else { (&*s1, s0) };
+            to.bin(BOp::Add, from, &t);
+        }
+        acc[row.len().min(b.len()) % 2].clone()
+    };
+    a.iter().map(|row| (0..m).map(|j| entry(row, j)).collect()).collect()
 }
 
 /// An enclosure of L⁻ᵀ for a lower-triangular L with a positive diagonal: back substitution in

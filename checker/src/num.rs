@@ -103,7 +103,9 @@ impl Iv {
     /// After arithmetic: a NaN or crossed end gives the whole line.
     fn fix(&mut self) {
         let bad = self.lo.is_nan() || self.hi.is_nan() || self.lo > self.hi;
-        if bad || self.lo == f64::INFINITY || self.hi == f64::NEG_INFINITY {
+        let (lo_inf, hi_inf) =
+            (self.lo.is_infinite() && self.lo.is_sign_positive(), self.hi.is_infinite() && self.hi.is_sign_negative());
+        if bad || lo_inf || hi_inf {
             self.set(f64::NEG_INFINITY, f64::INFINITY);
         }
     }
@@ -158,6 +160,38 @@ impl Iv {
             }
         });
     }
+    /// self = a·b from the two corners that the signs select, when every end is finite and
+    /// nonzero and a or b has one sign (then each product is nonzero and rounding is monotone:
+    /// the same ends as `corners`, bit for bit); false (nothing written) otherwise.
+    fn mul_by_signs(&mut self, a: &Iv, b: &Iv) -> bool {
+        let plain = |x: &Float| x.is_normal();
+        if ![&a.lo, &a.hi, &b.lo, &b.hi].into_iter().all(plain) {
+            return false;
+        }
+        let sign = |x: &Iv| {
+            if x.lo.is_sign_positive() {
+                1
+            } else if x.hi.is_sign_negative() {
+                -1
+            } else {
+                0
+            }
+        };
+        let (lo, hi) = match (sign(a), sign(b)) {
+            (1, 1) => ((&a.lo, &b.lo), (&a.hi, &b.hi)),
+            (1, -1) => ((&a.hi, &b.lo), (&a.lo, &b.hi)),
+            (-1, 1) => ((&a.lo, &b.hi), (&a.hi, &b.lo)),
+            (-1, -1) => ((&a.hi, &b.hi), (&a.lo, &b.lo)),
+            (1, 0) => ((&a.hi, &b.lo), (&a.hi, &b.hi)),
+            (-1, 0) => ((&a.lo, &b.hi), (&a.lo, &b.lo)),
+            (0, 1) => ((&a.lo, &b.hi), (&a.hi, &b.hi)),
+            (0, -1) => ((&a.hi, &b.lo), (&a.lo, &b.lo)),
+            _ => return false,
+        };
+        self.lo.assign_round(lo.0 * lo.1, Round::Down);
+        self.hi.assign_round(hi.0 * hi.1, Round::Up);
+        true
+    }
     /// Whether a point c + 2kπ may lie in [lo, hi].
     fn has_critical(&self, c: &Iv) -> bool {
         let two_pi = op(BOp::Add, &Iv::pi(), &Iv::pi());
@@ -196,6 +230,7 @@ impl Num for Iv {
             BOp::Sub => _ = (self.lo.assign_round(&a.lo - &b.hi, D), self.hi.assign_round(&a.hi - &b.lo, U)),
             // xy and x/y (0 ∉ y) are monotone in each argument: the extremes are at corners,
             // with 0·∞ = 0 (a factor 0 makes the whole edge 0).
+            BOp::Mul if self.mul_by_signs(a, b) => {}
             BOp::Mul => self.corners(a, b, |o, x, y, r| {
                 let _ = if x.is_zero() || y.is_zero() { o.assign_round(0, r) } else { o.assign_round(x * y, r) };
             }),
@@ -313,9 +348,27 @@ impl<T: Num> Dual<T> {
     fn zip(a: &Self, b: &Self, f: impl Fn(&T, &T) -> T) -> Vec<T> {
         (0..a.d.len().max(b.d.len())).map(|i| f(&a.di(i), &b.di(i))).collect()
     }
+    /// Sets derivative i to f(a'ᵢ, b'ᵢ, out) for every i, in place (missing ones are 0).
+    fn zip_into(&mut self, a: &Self, b: &Self, mut f: impl FnMut(&T, &T, &mut T)) {
+        let (n, zero) = (a.d.len().max(b.d.len()), T::int(0));
+        self.d.truncate(n);
+        while self.d.len() < n {
+            self.d.push(zero.clone());
+        }
+        for (i, out) in self.d.iter_mut().enumerate() {
+            f(a.d.get(i).unwrap_or(&zero), b.d.get(i).unwrap_or(&zero), out);
+        }
+    }
     /// Sets the value and the derivatives k·a' (or unknown ones).
     fn chain(&mut self, v: T, a: &Self, k: Option<T>) {
-        self.d = k.map_or_else(|| vec![T::bad(); BAD_LEN], |k| a.d.iter().map(|x| op(BOp::Mul, &k, x)).collect());
+        match k {
+            None => self.d = vec![T::bad(); BAD_LEN],
+            Some(k) => {
+                self.d.truncate(a.d.len());
+                self.d.extend(a.d[self.d.len()..].iter().cloned());
+                self.d.iter_mut().zip(&a.d).for_each(|(out, x)| out.bin(BOp::Mul, &k, x));
+            }
+        }
         self.v = v;
     }
 }
@@ -334,20 +387,34 @@ impl<T: Num> Num for Dual<T> {
         Dual::cst(T::lift(x))
     }
     fn bin(&mut self, o: BOp, a: &Self, b: &Self) {
-        let v = op(o, &a.v, &b.v);
-        let m = |x: &T, y: &T| op(BOp::Mul, x, y);
-        self.d = match o {
-            BOp::Add | BOp::Sub => Dual::zip(a, b, |x, y| op(o, x, y)),
-            BOp::Mul => Dual::zip(a, b, |x, y| op(BOp::Add, &m(x, &b.v), &m(&a.v, y))),
+        // In place (self is another slot than a and b), with two scratch values per operation.
+        self.v.bin(o, &a.v, &b.v);
+        let (mut t, mut u) = (a.v.clone(), a.v.clone());
+        match o {
+            BOp::Add | BOp::Sub => self.zip_into(a, b, |x, y, out| out.bin(o, x, y)),
+            BOp::Mul => {
+                let (av, bv) = (&a.v, &b.v);
+                self.zip_into(a, b, |x, y, out| {
+                    t.bin(BOp::Mul, x, bv);
+                    u.bin(BOp::Mul, av, y);
+                    out.bin(BOp::Add, &t, &u);
+                })
+            }
             // (u/w)' = (u' − (u/w)w')/w.
-            BOp::Div => Dual::zip(a, b, |x, y| op(BOp::Div, &op(BOp::Sub, x, &m(&v, y)), &b.v)),
+            BOp::Div => {
+                let (v, bv) = (self.v.clone(), &b.v);
+                self.zip_into(a, b, |x, y, out| {
+                    t.bin(BOp::Mul, &v, y);
+                    u.bin(BOp::Sub, x, &t);
+                    out.bin(BOp::Div, &u, bv);
+                })
+            }
             _ => match (o == BOp::Min, a.v.le(&b.v), b.v.le(&a.v)) {
-                (true, true, _) | (false, _, true) => a.d.clone(),
-                (true, _, true) | (false, true, _) => b.d.clone(),
-                _ => return self.chain(v, a, None),
+                (true, true, _) | (false, _, true) => self.d.clone_from(&a.d),
+                (true, _, true) | (false, true, _) => self.d.clone_from(&b.d),
+                _ => self.d = vec![T::bad(); BAD_LEN],
             },
-        };
-        self.v = v;
+        }
     }
     fn powi(&mut self, a: &Self, n: i32) {
         let (mut p, mut v) = (a.v.clone(), a.v.clone());
@@ -542,6 +609,37 @@ mod tests {
     /// x contains q up to binary64 rounding of q.
     fn has(x: &Iv, q: f64) -> bool {
         x.lo <= q + 1e-15 * (1.0 + q.abs()) && q - 1e-15 * (1.0 + q.abs()) <= x.hi
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(4000))]
+        /// The sign-selected product is the four corners' product, bit for bit (zeros, infinities
+        /// and 128-bit ends included: those take the corners' path).
+        #[test]
+        fn the_product_by_signs_is_the_corners_product(
+            ends in proptest::collection::vec(proptest::prop_oneof![
+                proptest::strategy::Just(0.0), proptest::strategy::Just(-0.0),
+                proptest::strategy::Just(f64::INFINITY), proptest::strategy::Just(f64::NEG_INFINITY),
+                -1e6f64..1e6, -1e-300f64..1e-300,
+            ], 4),
+            third in proptest::bool::ANY,
+        ) {
+            let sorted = |x: f64, y: f64| if x <= y { iv(x, y) } else { iv(y, x) };
+            let (mut a, b) = (sorted(ends[0], ends[1]), sorted(ends[2], ends[3]));
+            if third {
+                // An end that binary64 cannot hold.
+                a.lo = Float::with_val(PREC, &a.lo - Float::with_val(PREC, 1) / 3u32);
+            }
+            let mut fast = iv(0.0, 0.0);
+            fast.bin(BOp::Mul, &a, &b);
+            let mut slow = iv(0.0, 0.0);
+            slow.corners(&a, &b, |o, x, y, r| {
+                let _ = if x.is_zero() || y.is_zero() { o.assign_round(0, r) } else { o.assign_round(x * y, r) };
+            });
+            slow.fix();
+            let same = |x: &Float, y: &Float| (x.is_nan() && y.is_nan()) || (x == y && x.is_sign_negative() == y.is_sign_negative());
+            proptest::prop_assert!(same(&fast.lo, &slow.lo) && same(&fast.hi, &slow.hi), "{a:?} × {b:?}: {fast:?} vs {slow:?}");
+        }
     }
 
     /// xⁿ is rounded outward: the exact power of a 128-bit x lies in the enclosure, strictly
