@@ -246,6 +246,9 @@ fn a_certified_cell_holds_in_simulation() {
             "containment",
             "--max-boxes",
             "20000",
+            // Two tiles of width 0.005 (not the 16 forced ones): the test's time is the tiles'.
+            "--min-tile-width",
+            "0.01",
         ],
     );
     assert_eq!(code, 0, "{err}");
