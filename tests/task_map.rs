@@ -276,6 +276,17 @@ fn a_certified_cell_holds_in_simulation() {
         .collect();
     let records = claim["tiles"]["records"].as_array().unwrap();
     assert_eq!(tiles.len(), records.len());
+    // The tiles are split along x*; `inspect` shows their union as one range.
+    assert!(tiles.len() > 1 && tiles.iter().all(|t| t.lo[1] != 11.0 || t.hi[1] < 11.01));
+    let shown = Command::new(env!("CARGO_BIN_EXE_impactcert"))
+        .args(["inspect", cell["certificate"].as_str().unwrap()])
+        .output()
+        .expect("impactcert runs");
+    let shown = String::from_utf8_lossy(&shown.stdout);
+    assert!(
+        shown.contains("certified on alpha = 0.7, xs ∈ [11, 11.01], h = 31\n"),
+        "{shown}"
+    );
     // One gain for the whole cell, and the reported figure is the least of the tiles' ż
     // half-widths in % of |ż*| = √(2h) (h's largest value in the tile).
     let gain = &records[0]["data"]["gain"];

@@ -5,7 +5,7 @@
 //! `inspect` reads a certificate; it does not check it (`impactcheck` does).
 
 use super::common::{emit, Error, Format};
-use super::report::box_text;
+use super::report::{box_text, merge_touching};
 use crate::cover::Boxd;
 use clap::Args;
 use serde_json::{json, Value};
@@ -136,10 +136,13 @@ pub fn run(a: &InspectArgs) -> Result<i32, Error> {
             c["statement"].as_str().unwrap_or("")
         ));
         for s in ["certified", "refuted", "undecided"] {
-            let boxes: Vec<String> = c["outcomes"][s]
-                .as_array()
-                .map(|v| v.iter().map(|b| box_text(&pnames, &boxd(b))).collect())
-                .unwrap_or_default();
+            // The certificate's outcomes merge only along the first parameter; for people,
+            // boxes touching along any one parameter are shown as their union.
+            let listed = c["outcomes"][s].as_array().map(|v| v.iter().map(boxd));
+            let boxes: Vec<String> = merge_touching(listed.into_iter().flatten())
+                .iter()
+                .map(|b| box_text(&pnames, b))
+                .collect();
             if !boxes.is_empty() {
                 out.push_str(&format!("  {s} on {}\n", boxes.join(" and ")));
             }

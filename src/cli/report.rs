@@ -48,21 +48,32 @@ fn merged(r: &ClaimResult, want: fn(&Status) -> bool) -> Vec<Boxd> {
     if whole && r.tiling.tiles.iter().all(|t| want(&t.outcome.status)) {
         return vec![r.tiling.root.clone()];
     }
+    merge_touching(
+        r.tiling
+            .tiles
+            .iter()
+            .filter(|t| want(&t.outcome.status))
+            .map(|t| t.bx.clone()),
+    )
+}
+
+/// Boxes in order, each merged into the previous one when the two touch along one parameter
+/// and agree in all others (the union is exactly the merged box).
+pub fn merge_touching(boxes: impl IntoIterator<Item = Boxd>) -> Vec<Boxd> {
     let mut out: Vec<Boxd> = Vec::new();
-    for t in r.tiling.tiles.iter().filter(|t| want(&t.outcome.status)) {
+    for b in boxes {
         if let Some(last) = out.last_mut() {
             let n = last.dims();
             let joined = (0..n).find(|&d| {
-                last.hi[d] == t.bx.lo[d]
-                    && (0..n)
-                        .all(|e| e == d || (last.lo[e] == t.bx.lo[e] && last.hi[e] == t.bx.hi[e]))
+                last.hi[d] == b.lo[d]
+                    && (0..n).all(|e| e == d || (last.lo[e] == b.lo[e] && last.hi[e] == b.hi[e]))
             });
             if let Some(d) = joined {
-                last.hi[d] = t.bx.hi[d];
+                last.hi[d] = b.hi[d];
                 continue;
             }
         }
-        out.push(t.bx.clone());
+        out.push(b);
     }
     out
 }
