@@ -387,13 +387,13 @@ impl<T: Num> Num for Dual<T> {
         Dual::cst(T::lift(x))
     }
     fn bin(&mut self, o: BOp, a: &Self, b: &Self) {
-        // In place (self is another slot than a and b), with two scratch values per operation.
+        // In place (self is another slot than a and b); a product or quotient uses two scratch
+        // values.
         self.v.bin(o, &a.v, &b.v);
-        let (mut t, mut u) = (a.v.clone(), a.v.clone());
         match o {
             BOp::Add | BOp::Sub => self.zip_into(a, b, |x, y, out| out.bin(o, x, y)),
             BOp::Mul => {
-                let (av, bv) = (&a.v, &b.v);
+                let (av, bv, mut t, mut u) = (&a.v, &b.v, a.v.clone(), a.v.clone());
                 self.zip_into(a, b, |x, y, out| {
                     t.bin(BOp::Mul, x, bv);
                     u.bin(BOp::Mul, av, y);
@@ -402,7 +402,7 @@ impl<T: Num> Num for Dual<T> {
             }
             // (u/w)' = (u' − (u/w)w')/w.
             BOp::Div => {
-                let (v, bv) = (self.v.clone(), &b.v);
+                let (v, bv, mut t, mut u) = (self.v.clone(), &b.v, a.v.clone(), a.v.clone());
                 self.zip_into(a, b, |x, y, out| {
                     t.bin(BOp::Mul, &v, y);
                     u.bin(BOp::Sub, x, &t);
@@ -722,9 +722,9 @@ mod tests {
         assert!(fun(Fn1::Abs, &s).d.iter().all(|d| *d == Iv::bad()));
     }
 
-    /// sinc, sinc' and sinc'' at x with 200-bit MPFR from sin and cos (x ≠ 0; the limits at 0).
-    /// sinc⁽ⁿ⁾(x) to at least 200 bits: the closed forms cancel about 2·log₂(1/|x|) bits near
-    /// 0, which the working precision adds.
+    /// sinc, sinc' and sinc'' at x to at least 200 bits, from sin and cos (x ≠ 0; the limits at
+    /// 0): the closed forms cancel about 2·log₂(1/|x|) bits near 0, which the working precision
+    /// adds.
     fn sinc_ref(x: f64, n: u32) -> Float {
         let lost = if x == 0.0 { 0 } else { 2 * (-x.abs().log2()).max(0.0) as u32 };
         let p = 200 + lost;
