@@ -1355,7 +1355,7 @@ fn puck_at_the_seed_experiment() {
         "31",
         "--poles",
         "0.2,0.3,0.4,0.5",
-        // The basin (claim attraction) has its own test, tests/basin.rs.
+        // The basin (claim attraction) has its own test, tests/integration/basin.rs.
         "--claims",
         "fixed-point,controllability,spectrum,invariance,containment",
         "--format",

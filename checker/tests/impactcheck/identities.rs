@@ -8,7 +8,7 @@ use impactcheck::model::Model;
 use serde_json::Value;
 
 fn sample() -> Value {
-    serde_json::from_slice(include_bytes!("data/oscillator.json")).unwrap()
+    serde_json::from_slice(include_bytes!("../data/oscillator.json")).unwrap()
 }
 
 #[test]

@@ -16,9 +16,7 @@
 //!     paper's law (Q = 0, eigenvalues on the unit circle) undecided; every certificate passes
 //!     the independent checker.
 
-mod common;
-
-use common::{check_all, distance, model, model_path, Rng};
+use crate::common::{check_all, distance, model, model_path, Rng};
 use impactcert::claim::place::PlaceEval;
 use impactcert::cover::Boxd;
 use impactcert::eval::context::{Extras, Loop, Place};

@@ -9,9 +9,7 @@
 //!     above Γ₂ + δ and does not certify existence below Γ₁ − δ, at e = 1/2, with Γ₁ and Γ₂
 //!     computed here from the closed forms; every certificate passes the independent checker.
 
-mod common;
-
-use common::{check_all, distance, model, model_path, Rng};
+use crate::common::{check_all, distance, model, model_path, Rng};
 use impactcert::claim::place::PlaceEval;
 use impactcert::cover::Boxd;
 use impactcert::eval::context::{Extras, Loop, Place};

@@ -1,4 +1,3 @@
-#![allow(dead_code)]
 //! Helpers shared by the tests that compare a model file with an independent simulation.
 
 use impactcert::model::Model;

@@ -3,9 +3,7 @@
 //! exactly; an under-budgeted cell is undecided, not dropped; and a certified cell's contracting
 //! ellipsoids hold for the puck simulated from the physics at random task points of the cell.
 
-mod common;
-
-use common::{check_all, f, matrix, norm_lt, puck_return, solve_lt, Rng};
+use crate::common::{check_all, f, matrix, norm_lt, puck_return, solve_lt, Rng};
 use impactcert::cover::{decode, Boxd};
 use serde_json::Value;
 use std::path::Path;

@@ -5,9 +5,7 @@
 //! juggler simulated from the physics (free flight under gravity, Newton's restitution law on
 //! the bar's normal) for orbits started on the basin's boundary.
 
-mod common;
-
-use common::{check_all, f, matrix, model_path, norm_lt, puck_return, solve_lt, Rng};
+use crate::common::{check_all, f, matrix, model_path, norm_lt, puck_return, solve_lt, Rng};
 use impactcheck::{check_inner, Verdict};
 use serde_json::Value;
 use std::path::Path;

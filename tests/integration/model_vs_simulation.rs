@@ -91,7 +91,8 @@ fn simulate(alpha: f64, beta: f64, v: f64) -> Period {
 fn model() -> &'static Model {
     static MODEL: OnceLock<Model> = OnceLock::new();
     MODEL.get_or_init(|| {
-        file::read(include_str!("../models/oscillator.toml")).expect("models/oscillator.toml reads")
+        file::read(include_str!("../../models/oscillator.toml"))
+            .expect("models/oscillator.toml reads")
     })
 }
 
