@@ -519,6 +519,11 @@ pub fn compile(
                         .collect()
                 })
                 .collect();
+            // The equilibrium may name the definitions that use no state and no input.
+            for (name, e) in model.parameter_definitions() {
+                let s = c.expr(e, &format!("definition {name}"))?;
+                c.b.bind(name, s);
+            }
             let xs = eq
                 .state
                 .iter()

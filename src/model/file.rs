@@ -554,16 +554,7 @@ pub fn read(source: &str) -> R<Model> {
     }
 
     let state_names: Vec<String> = state.iter().map(|v| v.name.clone()).collect();
-    let mut state_dependent = HashSet::new();
-    for (n, e) in &definitions {
-        if e.vars().iter().any(|v| {
-            state_names.contains(v)
-                || state_dependent.contains(v)
-                || inputs.iter().any(|u| &u.name == v)
-        }) {
-            state_dependent.insert(n.clone());
-        }
-    }
+    let state_dependent = super::state_dependent(&definitions, &state, &inputs);
     let scope = Scope {
         state: state_names.clone(),
         coordinates: Vec::new(),

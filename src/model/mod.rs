@@ -259,6 +259,16 @@ impl Model {
         self.claims.iter().find(|c| c.name == name)
     }
 
+    /// The definitions that use, directly or through earlier definitions, neither a state
+    /// variable nor an input: the ones an equilibrium may name.
+    pub fn parameter_definitions(&self) -> Vec<&(String, Expr)> {
+        let dependent = state_dependent(&self.definitions, &self.state, &self.inputs);
+        self.definitions
+            .iter()
+            .filter(|(n, _)| !dependent.contains(n))
+            .collect()
+    }
+
     /// A definition by name.
     pub fn definition(&self, name: &str) -> Option<&Expr> {
         self.definitions
@@ -266,4 +276,23 @@ impl Model {
             .find(|(n, _)| n == name)
             .map(|(_, e)| e)
     }
+}
+
+/// The names of the `definitions` (in order, each using only earlier ones) that use a state
+/// variable or an input, directly or through an earlier definition.
+pub fn state_dependent(
+    definitions: &[(String, Expr)],
+    state: &[Var],
+    inputs: &[Var],
+) -> std::collections::HashSet<String> {
+    let mut dependent = std::collections::HashSet::new();
+    for (n, e) in definitions {
+        if e.vars()
+            .iter()
+            .any(|v| state.iter().chain(inputs).any(|s| &s.name == v) || dependent.contains(v))
+        {
+            dependent.insert(n.clone());
+        }
+    }
+    dependent
 }

@@ -1555,7 +1555,6 @@ fn a_closed_loop_claim_is_certified_through_the_library() {
 }
 
 #[test]
-#[ignore = "bug: a closed-loop claim fails with 'equilibrium state: unknown name 'xs'' when the equilibrium names a definition: eval::context::compile compiles the equilibrium (Loop::Closed) before the model's definitions"]
 fn a_closed_loop_equilibrium_may_name_a_definition() {
     assert_eq!(run_gain(GAIN), run_gain(&gain_inlined()));
 }
