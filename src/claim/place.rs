@@ -126,14 +126,14 @@ impl PlaceEval {
             .enumerate()
             .map(|(i, x)| Dual::variable(*x, i, n))
             .collect();
-        inputs.extend(params.sides().into_iter().map(|x| Dual::constant(x, n)));
+        inputs.extend(params.sides().into_iter().map(|x| Dual::constant(x, 0)));
         for (k, x) in extra.iter().enumerate() {
             inputs.push(Dual::variable(*x, coords.len() + k, n));
         }
         if let Some(k) = gain {
             for row in k {
                 for &g in row {
-                    inputs.push(Dual::constant(I::try_from((g, g)).unwrap_or(I::EMPTY), n));
+                    inputs.push(Dual::constant(I::try_from((g, g)).unwrap_or(I::EMPTY), 0));
                 }
             }
         }
@@ -154,11 +154,11 @@ impl PlaceEval {
             .enumerate()
             .map(|(i, x)| Dual::variable(*x, i, n))
             .collect();
-        inputs.extend(params.sides().into_iter().map(|x| Dual::constant(x, n)));
+        inputs.extend(params.sides().into_iter().map(|x| Dual::constant(x, 0)));
         if let Some(k) = gain {
             for row in k {
                 for &g in row {
-                    inputs.push(Dual::constant(I::try_from((g, g)).unwrap_or(I::EMPTY), n));
+                    inputs.push(Dual::constant(I::try_from((g, g)).unwrap_or(I::EMPTY), 0));
                 }
             }
         }

@@ -95,6 +95,25 @@ impl<S: Scalar> Scalar for Dual<S> {
         self.with(self.v.neg(), |x| x.neg())
     }
     fn bin(&self, op: BinOp, b: &Self) -> Self {
+        // With one side constant (no directions) and the other's value not empty, the rules
+        // lose their zero terms: 0 + y = y, 0·v = 0 (no product, no sum).
+        let (va, vb) = (self.v.value(), b.v.value());
+        if self.n == 0 && b.n > 0 && !va.is_empty() && !vb.is_empty() {
+            match op {
+                BinOp::Add => return b.with(self.v.bin(op, &b.v), |y| y.clone()),
+                BinOp::Sub => return b.with(self.v.bin(op, &b.v), |y| y.neg()),
+                BinOp::Mul => return b.with(self.v.bin(op, &b.v), |y| self.v.bin(BinOp::Mul, y)),
+                _ => {}
+            }
+        }
+        if b.n == 0 && self.n > 0 && !va.is_empty() && !vb.is_empty() {
+            match op {
+                BinOp::Add | BinOp::Sub => return self.with(self.v.bin(op, &b.v), |x| x.clone()),
+                BinOp::Mul => return self.with(self.v.bin(op, &b.v), |x| x.bin(BinOp::Mul, &b.v)),
+                BinOp::Div => return self.with(self.v.bin(op, &b.v), |x| x.bin(BinOp::Div, &b.v)),
+                _ => {}
+            }
+        }
         match op {
             BinOp::Add => self.zip(b, self.v.bin(op, &b.v), |x, y| x.bin(BinOp::Add, y)),
             BinOp::Sub => self.zip(b, self.v.bin(op, &b.v), |x, y| x.bin(BinOp::Sub, y)),
@@ -243,6 +262,43 @@ mod tests {
             g.d[0].contains(0.0) && g.d[0].inf() >= -0.07 && g.d[0].sup() <= 0.04,
             "{g:?}"
         );
+    }
+
+    fn end() -> impl proptest::strategy::Strategy<Value = f64> {
+        use proptest::prelude::*;
+        prop_oneof![
+            Just(0.0),
+            Just(f64::INFINITY),
+            Just(f64::NEG_INFINITY),
+            -1e3..1e3f64,
+            -1e-300..1e-300f64
+        ]
+    }
+
+    fn interval() -> impl proptest::strategy::Strategy<Value = I> {
+        use proptest::prelude::*;
+        (end(), end()).prop_filter_map("a side", |(a, b)| I::try_from((a.min(b), a.max(b))).ok())
+    }
+
+    proptest::proptest! {
+        /// A constant (no directions) combined with a variable skips the rules' zero terms;
+        /// the result is the general rule's, bit for bit: the constant with explicit zero
+        /// derivatives goes through the general rule.
+        #[test]
+        fn a_constant_operand_gives_the_general_rules_result(
+            c in interval(),
+            v in interval(),
+            d in proptest::collection::vec(interval(), 3),
+        ) {
+            let x = Dual { v, d: std::array::from_fn(|i| d.get(i).copied().unwrap_or(iv(0.0, 0.0))), n: 3 };
+            let short = Dual::constant(c, 0);
+            let long = Dual::constant(c, 3);
+            let same = |a: &Dual<I>, b: &Dual<I>| a.v == b.v && a.d[..3] == b.d[..3];
+            for op in [BinOp::Add, BinOp::Sub, BinOp::Mul, BinOp::Div] {
+                proptest::prop_assert!(same(&short.bin(op, &x), &long.bin(op, &x)), "{op:?} c x");
+                proptest::prop_assert!(same(&x.bin(op, &short), &x.bin(op, &long)), "{op:?} x c");
+            }
+        }
     }
 
     #[test]
