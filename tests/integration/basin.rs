@@ -5,25 +5,18 @@
 //! juggler simulated from the physics (free flight under gravity, Newton's restitution law on
 //! the bar's normal) for orbits started on the basin's boundary.
 
-use crate::common::{check_all, f, matrix, model_path, norm_lt, puck_return, solve_lt, Rng};
+use crate::common::{
+    check_all, f, impactcert, matrix, model_path, norm_lt, puck_return, solve_lt, Rng,
+};
 use impactcheck::{check_inner, Verdict};
 use serde_json::Value;
 use std::path::Path;
-use std::process::Command;
 
 fn prove(dir: &Path, args: &[&str], code: i32) -> (Value, Value) {
-    let out = Command::new(env!("CARGO_BIN_EXE_impactcert"))
-        .args(args)
-        .args(["-q", "--format", "json", "--out", dir.to_str().unwrap()])
-        .output()
-        .expect("impactcert runs");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(
-        out.status.code(),
-        Some(code),
-        "impactcert {args:?}: {stderr}"
-    );
-    let report: Value = serde_json::from_slice(&out.stdout).expect("a JSON report");
+    let out = dir.to_str().unwrap();
+    let report = impactcert(&[args, &["-q", "--format", "json", "--out", out]].concat())
+        .expect(code)
+        .json();
     let file = report["certificate"]
         .as_str()
         .expect("a certificate")

@@ -9,12 +9,12 @@
 //! the prover writes now. Checks go through `check_inner`, which has no panic guard, so that a
 //! panic in the checker fails the test instead of passing as a rejection.
 
+use crate::common::impactcert;
 use impactcheck::json::{canonical, sha256};
 use impactcheck::{check_inner, Checked, Verdict};
 use proptest::prelude::*;
 use serde_json::{json, Value};
 use std::path::Path;
-use std::process::Command;
 use std::sync::OnceLock;
 
 /// The certificates tampered with, written by the prover once.
@@ -32,17 +32,8 @@ struct Certs {
 }
 
 fn prove(dir: &Path, args: &[&str], code: i32) -> Value {
-    let out = Command::new(env!("CARGO_BIN_EXE_impactcert"))
-        .args(args)
-        .args(["-q", "--jobs", "1", "--out", dir.to_str().unwrap()])
-        .output()
-        .expect("impactcert runs");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(
-        out.status.code(),
-        Some(code),
-        "impactcert {args:?}: {stderr}"
-    );
+    let out = dir.to_str().unwrap();
+    impactcert(&[args, &["-q", "--jobs", "1", "--out", out]].concat()).expect(code);
     let files: Vec<_> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().path())

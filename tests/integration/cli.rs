@@ -5,59 +5,11 @@
 //! The runs are small (α ∈ [0, 0.05], single α points, tight budgets) so that the whole file
 //! takes a few seconds on two cores; the one certified run that several tests share is made once.
 
+use crate::common::impactcert;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
-
-const BIN: &str = env!("CARGO_BIN_EXE_impactcert");
-
-/// A finished `impactcert` process.
-#[derive(Debug)]
-struct Run {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-impl Run {
-    /// The `--format json` report.
-    fn json(&self) -> Value {
-        serde_json::from_str(&self.stdout)
-            .unwrap_or_else(|e| panic!("report is not JSON ({e}): {}", self.stdout))
-    }
-
-    /// No panic, and the exit code expected.
-    fn expect(self, code: i32) -> Self {
-        assert!(
-            !self.stderr.contains("panicked"),
-            "impactcert panicked: {}",
-            self.stderr
-        );
-        assert_eq!(
-            self.code, code,
-            "exit code; stdout:\n{}\nstderr:\n{}",
-            self.stdout, self.stderr
-        );
-        self
-    }
-}
-
-fn impactcert(args: &[&str]) -> Run {
-    let out = Command::new(BIN)
-        .args(args)
-        .output()
-        .expect("impactcert runs");
-    Run {
-        code: out
-            .status
-            .code()
-            .expect("impactcert exited (not killed by a signal)"),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    }
-}
 
 fn model(name: &str) -> String {
     format!("{}/models/{name}", env!("CARGO_MANIFEST_DIR"))

@@ -131,3 +131,50 @@ pub fn solve_lt(l: &[Vec<f64>], y: &[f64]) -> Vec<f64> {
     }
     z
 }
+
+/// A finished `impactcert` process.
+#[derive(Debug)]
+pub struct Run {
+    pub code: i32,
+    pub stdout: String,
+    pub stderr: String,
+}
+
+impl Run {
+    /// The `--format json` report.
+    pub fn json(&self) -> Value {
+        serde_json::from_str(&self.stdout)
+            .unwrap_or_else(|e| panic!("report is not JSON ({e}): {}", self.stdout))
+    }
+
+    /// No panic, and the exit code expected.
+    pub fn expect(self, code: i32) -> Self {
+        assert!(
+            !self.stderr.contains("panicked"),
+            "impactcert panicked: {}",
+            self.stderr
+        );
+        assert_eq!(
+            self.code, code,
+            "exit code; stdout:\n{}\nstderr:\n{}",
+            self.stdout, self.stderr
+        );
+        self
+    }
+}
+
+/// Runs the `impactcert` binary with `args` and waits for it.
+pub fn impactcert(args: &[&str]) -> Run {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_impactcert"))
+        .args(args)
+        .output()
+        .expect("impactcert runs");
+    Run {
+        code: out
+            .status
+            .code()
+            .expect("impactcert exited (not killed by a signal)"),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}

@@ -16,15 +16,12 @@
 //!     paper's law (Q = 0, eigenvalues on the unit circle) undecided; every certificate passes
 //!     the independent checker.
 
-use crate::common::{check_all, distance, model, model_path, Rng};
+use crate::common::{check_all, distance, impactcert, model, model_path, Rng};
 use impactcert::claim::place::PlaceEval;
 use impactcert::cover::Boxd;
 use impactcert::eval::context::{Extras, Loop, Place};
 use serde_json::Value;
 use std::path::Path;
-use std::process::Command;
-
-const BIN: &str = env!("CARGO_BIN_EXE_impactcert");
 
 /// The seed's task (α = 0.7, x* = 11, h = 31, gravity 1) with dimensionless gains (k, P, Q).
 #[derive(Clone, Copy, Debug)]
@@ -328,36 +325,36 @@ fn prove_with(
     claims: &str,
     extra: &[&str],
 ) -> (i32, Value) {
-    let out = Command::new(BIN)
-        .args(["prove", &model_path("mirror-2d.toml")])
-        .args([
-            "--param",
-            "alpha=0.7",
-            "--param",
-            "xs=11",
-            "--param",
-            "h=31",
-        ])
-        .args([
-            "--param",
-            &format!("k={k}"),
-            "--param",
-            &format!("P={p}"),
-            "--param",
-            &format!("Q={q}"),
-        ])
-        .args([
-            "--claims", claims, "--jobs", "1", "--quiet", "--format", "json", "--out",
-        ])
-        .arg(dir)
-        .args(extra)
-        .output()
-        .expect("impactcert runs");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    let report: Value = serde_json::from_slice(&out.stdout)
-        .unwrap_or_else(|e| panic!("report is not JSON ({e}): {stderr}"));
-    (out.status.code().unwrap_or(-1), report)
+    let (m, out) = (model_path("mirror-2d.toml"), dir.to_str().unwrap());
+    let (k, p, q) = (format!("k={k}"), format!("P={p}"), format!("Q={q}"));
+    let args = [
+        "prove",
+        &m,
+        "--param",
+        "alpha=0.7",
+        "--param",
+        "xs=11",
+        "--param",
+        "h=31",
+        "--param",
+        &k,
+        "--param",
+        &p,
+        "--param",
+        &q,
+        "--claims",
+        claims,
+        "--jobs",
+        "1",
+        "--quiet",
+        "--format",
+        "json",
+        "--out",
+        out,
+    ];
+    let r = impactcert(&[&args[..], extra].concat());
+    assert!(!r.stderr.contains("panicked"), "{}", r.stderr);
+    (r.code, r.json())
 }
 
 /// The claims fixed-point and stable at the given gains (at most 64 tiles).
@@ -417,25 +414,16 @@ fn an_ellipsoid_around_the_krawczyk_fixed_point_is_certified_and_drawn() {
     check_all(dir.path());
     let cert = report["certificate"].as_str().unwrap().to_string();
     let png = dir.path().join("invariance.png");
+    let png_path = png.to_str().unwrap();
     let draw = |claim: &str| {
-        Command::new(BIN)
-            .args([
-                "inspect", &cert, "--claim", claim, "--axes", "x,zd", "--plot",
-            ])
-            .arg(&png)
-            .output()
-            .expect("impactcert runs")
+        impactcert(&[
+            "inspect", &cert, "--claim", claim, "--axes", "x,zd", "--plot", png_path,
+        ])
     };
-    let o = draw("invariance");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    draw("invariance").expect(0);
     assert!(std::fs::metadata(&png)
         .map(|m| m.len() > 10_000)
         .unwrap_or(false));
-    let o = draw("fixed-point");
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains("no cover to draw") && !err.contains("panicked"),
-        "{err}"
-    );
+    let err = draw("fixed-point").expect(2).stderr;
+    assert!(err.contains("no cover to draw"), "{err}");
 }

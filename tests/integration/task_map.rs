@@ -3,11 +3,10 @@
 //! exactly; an under-budgeted cell is undecided, not dropped; and a certified cell's contracting
 //! ellipsoids hold for the puck simulated from the physics at random task points of the cell.
 
-use crate::common::{check_all, f, matrix, norm_lt, puck_return, solve_lt, Rng};
+use crate::common::{check_all, f, impactcert, matrix, norm_lt, puck_return, solve_lt, Rng};
 use impactcert::cover::{decode, Boxd};
 use serde_json::Value;
 use std::path::Path;
-use std::process::Command;
 
 fn tempdir() -> tempfile::TempDir {
     tempfile::tempdir_in(env!("CARGO_TARGET_TMPDIR")).unwrap()
@@ -15,18 +14,10 @@ fn tempdir() -> tempfile::TempDir {
 
 /// `impactcert puck --sweep …` into `dir`: exit code, JSON report (if any) and stderr.
 fn sweep(dir: &Path, args: &[&str]) -> (i32, Value, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_impactcert"))
-        .arg("puck")
-        .args(args)
-        .args(["-q", "--format", "json", "--out", dir.to_str().unwrap()])
-        .output()
-        .expect("impactcert runs");
-    let report = serde_json::from_slice(&out.stdout).unwrap_or(Value::Null);
-    (
-        out.status.code().unwrap_or(-1),
-        report,
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    let out = dir.to_str().unwrap();
+    let r = impactcert(&[&["puck"], args, &["-q", "--format", "json", "--out", out]].concat());
+    let report = serde_json::from_str(&r.stdout).unwrap_or(Value::Null);
+    (r.code, report, r.stderr)
 }
 
 fn cells(report: &Value) -> &Vec<Value> {
@@ -276,11 +267,9 @@ fn a_certified_cell_holds_in_simulation() {
     assert_eq!(tiles.len(), records.len());
     // The tiles are split along x*; `inspect` shows their union as one range.
     assert!(tiles.len() > 1 && tiles.iter().all(|t| t.lo[1] != 11.0 || t.hi[1] < 11.01));
-    let shown = Command::new(env!("CARGO_BIN_EXE_impactcert"))
-        .args(["inspect", cell["certificate"].as_str().unwrap()])
-        .output()
-        .expect("impactcert runs");
-    let shown = String::from_utf8_lossy(&shown.stdout);
+    let shown = impactcert(&["inspect", cell["certificate"].as_str().unwrap()])
+        .expect(0)
+        .stdout;
     assert!(
         shown.contains("certified on alpha = 0.7, xs ∈ [11, 11.01], h = 31\n"),
         "{shown}"

@@ -9,16 +9,13 @@
 //!     above Γ₂ + δ and does not certify existence below Γ₁ − δ, at e = 1/2, with Γ₁ and Γ₂
 //!     computed here from the closed forms; every certificate passes the independent checker.
 
-use crate::common::{check_all, distance, model, model_path, Rng};
+use crate::common::{check_all, distance, impactcert, model, model_path, Rng};
 use impactcert::claim::place::PlaceEval;
 use impactcert::cover::Boxd;
 use impactcert::eval::context::{Extras, Loop, Place};
 use serde_json::Value;
 use std::f64::consts::PI;
 use std::path::Path;
-use std::process::Command;
-
-const BIN: &str = env!("CARGO_BIN_EXE_impactcert");
 
 /// Γ₁(e) = π(1 − e)/(1 + e): the period-1 orbit exists for Γ ≥ Γ₁.
 fn gamma1(e: f64) -> f64 {
@@ -148,32 +145,25 @@ fn the_jacobian_at_the_orbit_has_the_closed_form_trace_and_determinant() {
 /// Runs `impactcert prove` on Γ ∈ [lo, hi] at e = 1/2 in `dir`: the exit code and the JSON report.
 fn prove(dir: &Path, lo: f64, hi: f64, extra: &[&str]) -> (i32, Value) {
     let gamma = format!("Gamma={lo:.7},{hi:.7}");
-    let out = Command::new(BIN)
-        .args([
-            "prove",
-            &model_path("vibrating-table.toml"),
-            "--param",
-            "e=0.5,0.5",
-            "--param",
-            &gamma,
-            "--jobs",
-            "1",
-            "--quiet",
-        ])
-        .args(["--format", "json", "--out"])
-        .arg(dir)
-        .args(extra)
-        .output()
-        .expect("impactcert runs");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    let report = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
-        panic!(
-            "report is not JSON ({e}): {}",
-            String::from_utf8_lossy(&out.stdout)
-        )
-    });
-    (out.status.code().expect("exited"), report)
+    let (m, out) = (model_path("vibrating-table.toml"), dir.to_str().unwrap());
+    let args = [
+        "prove",
+        &m,
+        "--param",
+        "e=0.5,0.5",
+        "--param",
+        &gamma,
+        "--jobs",
+        "1",
+        "--quiet",
+        "--format",
+        "json",
+        "--out",
+        out,
+    ];
+    let r = impactcert(&[&args[..], extra].concat());
+    assert!(!r.stderr.contains("panicked"), "{}", r.stderr);
+    (r.code, r.json())
 }
 
 /// The status of each claim in a report.
