@@ -178,12 +178,14 @@ pub fn run(
         .collect();
     let mut ids = identities(model, &all)?;
     ids.retain(|s| absent.iter().all(|p| !s.starts_with(p)));
+    let searches = crate::claim::ellipsoid::SearchMemo::default();
     let run = Run {
         model,
         claims: &all,
         limits: req.limits,
         gain: req.gain.clone(),
         splittable: false,
+        searches: &searches,
     };
     let mut results = Vec::new();
     for claim in chosen {

@@ -423,7 +423,10 @@ impl TileProver for Prover {
         // A refutation needs only some certified ellipsoid that its orbit stays outside, and the
         // smallest is the easiest to stay outside: the largest (same P, larger r) is not tried.
         if self.refute.is_some() {
-            if let Some((d, ccover)) = self.contraction.search(tile, None, budget, Radius::First) {
+            if let Some((d, ccover)) =
+                self.contraction
+                    .search(run.searches, tile, None, budget, Radius::First)
+            {
                 if let Some(r) = self.refutation(&d, tile, run.model) {
                     let mut o = TileOutcome::from_covers(vec![ccover], Some(d.to_json(true)));
                     o.status = Status::Refuted;
@@ -433,7 +436,10 @@ impl TileProver for Prover {
                 }
             }
         }
-        let Some((d, ccover)) = self.contraction.search(tile, None, budget, Radius::Largest) else {
+        let Some((d, ccover)) =
+            self.contraction
+                .search(run.searches, tile, None, budget, Radius::Largest)
+        else {
             let may_help = self.contraction.contracting_somewhere(tile, None);
             return TileOutcome::undecided(
                 if may_help {

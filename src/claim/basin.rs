@@ -71,7 +71,10 @@ impl TileProver for Prover {
             Ok(s) => s,
             Err(undecided) => return *undecided,
         };
-        let Some((e, ecover)) = self.e.search(tile, gain, budget, Radius::Largest) else {
+        let Some((e, ecover)) = self
+            .e
+            .search(run.searches, tile, gain, budget, Radius::Largest)
+        else {
             return TileOutcome::undecided(
                 "no contracting ellipsoid was proved on the tile",
                 self.e.contracting_somewhere(tile, gain),

@@ -40,6 +40,8 @@ use crate::eval::scalar::I;
 use crate::linalg::{self, IMat};
 use crate::model::Model;
 use serde_json::{json, Value};
+use std::collections::HashMap;
+use std::sync::Mutex;
 
 fn pt(x: f64) -> I {
     I::try_from((x, x)).unwrap_or(I::EMPTY)
@@ -58,6 +60,26 @@ pub enum Radius {
     /// The first radius tried only, tiny next to the centre's size (for a claim that needs
     /// only some certified ellipsoid).
     First,
+}
+
+/// The ellipsoid searches of one run: a claim that rests on another's ellipsoid (`attraction`
+/// and `basin` on a `contraction` claim) takes the search that claim made on the same tile,
+/// gain and budget instead of repeating it. A search is deterministic, so what is taken is what
+/// a new search would find, and the certificate is the same. Each result is taken at most once
+/// (then dropped), so the memo holds at most one cover per tile and claim.
+#[derive(Default)]
+pub struct SearchMemo(Mutex<HashMap<String, Option<(Data, CoverRecord)>>>);
+
+impl SearchMemo {
+    fn take(&self, key: &str) -> Option<Option<(Data, CoverRecord)>> {
+        self.0.lock().ok()?.remove(key)
+    }
+
+    fn keep(&self, key: String, found: Option<(Data, CoverRecord)>) {
+        if let Ok(mut m) = self.0.lock() {
+            m.insert(key, found);
+        }
+    }
 }
 
 /// An ellipsoid's data: E = {x : ‖Lᵀ(x − c)‖ ≤ r}.
@@ -169,6 +191,8 @@ enum CenterEval {
 
 /// A compiled contraction: the branch's place, the centre as a function of the parameters.
 pub struct Contraction {
+    /// The claim's name (with the settings below, what names its searches in a [`SearchMemo`]).
+    pub name: String,
     /// The state-space place (with the claim's set and the domain, unnarrowed).
     pub place: PlaceEval,
     /// The branch's index among the place's branches.
@@ -242,6 +266,7 @@ impl Contraction {
             }
         };
         Ok(Contraction {
+            name: claim.name.clone(),
             branch: place
                 .ctx
                 .branches
@@ -595,18 +620,41 @@ impl Contraction {
     }
 
     /// A proved ellipsoid of the radius asked for (the shape P and λ from the Jacobian at the
-    /// centre, a tight λ first and a looser one when the Jacobian varies over the tile).
+    /// centre, a tight λ first and a looser one when the Jacobian varies over the tile), or the
+    /// run's earlier result of the same search from `memo`.
     pub fn search(
         &self,
+        memo: &SearchMemo,
         tile: &Boxd,
         gain: Option<&[Vec<f64>]>,
         budget: Budget,
         radius: Radius,
     ) -> Option<(Data, CoverRecord)> {
-        let (p, lam0) = self.shape(tile, gain)?;
-        let tries = if self.contracts { 2 } else { 1 };
-        (0..tries)
-            .find_map(|k| self.search_with(&p, Self::lambda(lam0, k), tile, gain, budget, radius))
+        let key = format!(
+            "{} {} {:?} {:?} {:?} {:?} {:?} {:?}",
+            self.name,
+            self.contracts,
+            self.widest,
+            self.closed,
+            tile.sides()
+                .iter()
+                .map(|s| (s.inf().to_bits(), s.sup().to_bits()))
+                .collect::<Vec<_>>(),
+            gain.map(|k| k.iter().flatten().map(|g| g.to_bits()).collect::<Vec<_>>()),
+            (budget.max_depth, budget.max_leaves),
+            radius
+        );
+        if let Some(earlier) = memo.take(&key) {
+            return earlier;
+        }
+        let found = self.shape(tile, gain).and_then(|(p, lam0)| {
+            let tries = if self.contracts { 2 } else { 1 };
+            (0..tries).find_map(|k| {
+                self.search_with(&p, Self::lambda(lam0, k), tile, gain, budget, radius)
+            })
+        });
+        memo.keep(key, found.clone());
+        found
     }
 
     fn search_with(
@@ -801,7 +849,7 @@ impl TileProver for Prover {
             Ok(s) => s,
             Err(undecided) => return *undecided,
         };
-        match self.c.search(tile, gain, budget, Radius::Largest) {
+        match self.c.search(run.searches, tile, gain, budget, Radius::Largest) {
             Some((d, cover)) if self.c.tile_ok(&d, tile, gain) => {
                 let mut data = d.to_json(self.c.contracts);
                 data["half_widths"] = json!(self.c.half_widths(&d, tile, gain));
@@ -876,5 +924,49 @@ mod tests {
         assert!(
             !matches!(c.decide(&d, &c.center(&tile, None), &bx, u32::MAX, &tile, None), Decision::Leaf(l) if l == leaf::CONTRACT)
         );
+    }
+
+    /// A search taken from the memo is the search made anew (same shape, radius and cover),
+    /// each is taken once, and another tile, budget or claim setting is not confused with it.
+    #[test]
+    fn a_remembered_search_is_the_search_made_anew() {
+        let text = include_str!("../../models/oscillator.toml");
+        let m = crate::model::file::read(text).unwrap();
+        let claims = Claim::all(&m).unwrap();
+        let c =
+            Contraction::new(&m, Claim::find(&claims, "contraction").unwrap(), &claims).unwrap();
+        let mut shells =
+            Contraction::new(&m, Claim::find(&claims, "contraction").unwrap(), &claims).unwrap();
+        shells.contracts = false;
+        let tile = Boxd::new(&[(0.0, 0.0208)]);
+        let budget = Budget {
+            max_depth: 20,
+            max_leaves: 4096,
+        };
+        let summary = |r: Option<(Data, CoverRecord)>| {
+            r.map(|(d, cover)| (d.l, d.radius.to_bits(), d.lambda.to_bits(), cover.tree.code))
+        };
+        let memo = SearchMemo::default();
+        let first = summary(c.search(&memo, &tile, None, budget, Radius::Largest));
+        assert!(first.is_some());
+        let fresh = summary(c.search(&SearchMemo::default(), &tile, None, budget, Radius::Largest));
+        // Other keys are not the remembered search.
+        let other_tile = Boxd::new(&[(0.0, 0.0104)]);
+        let small = Budget {
+            max_leaves: 1500,
+            ..budget
+        };
+        for (who, t, b) in [
+            (&shells, &tile, budget),
+            (&c, &other_tile, budget),
+            (&c, &tile, small),
+        ] {
+            who.search(&memo, t, None, b, Radius::Largest);
+        }
+        assert_eq!(memo.0.lock().unwrap().len(), 4);
+        let taken = summary(c.search(&memo, &tile, None, budget, Radius::Largest));
+        assert_eq!(memo.0.lock().unwrap().len(), 3, "taken once, then dropped");
+        assert_eq!(first, fresh);
+        assert_eq!(first, taken);
     }
 }

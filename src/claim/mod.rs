@@ -958,6 +958,8 @@ pub struct Run<'a> {
     /// Whether the tile can still be split (the prover may then give up early: it only
     /// decides when to stop trying, never what is proved).
     pub splittable: bool,
+    /// The ellipsoid searches made so far in the run, for the claims that rest on them.
+    pub searches: &'a ellipsoid::SearchMemo,
 }
 
 /// A claim compiled for proving tiles.
