@@ -95,24 +95,22 @@ impl<S: Scalar> Scalar for Dual<S> {
         self.with(self.v.neg(), |x| x.neg())
     }
     fn bin(&self, op: BinOp, b: &Self) -> Self {
-        // With one side constant (no directions) and the other's value not empty, the rules
-        // lose their zero terms: 0 + y = y, 0·v = 0 (no product, no sum).
-        let (va, vb) = (self.v.value(), b.v.value());
-        if self.n == 0 && b.n > 0 && !va.is_empty() && !vb.is_empty() {
-            match op {
-                BinOp::Add => return b.with(self.v.bin(op, &b.v), |y| y.clone()),
-                BinOp::Sub => return b.with(self.v.bin(op, &b.v), |y| y.neg()),
-                BinOp::Mul => return b.with(self.v.bin(op, &b.v), |y| self.v.bin(BinOp::Mul, y)),
-                _ => {}
-            }
-        }
-        if b.n == 0 && self.n > 0 && !va.is_empty() && !vb.is_empty() {
-            match op {
-                BinOp::Add | BinOp::Sub => return self.with(self.v.bin(op, &b.v), |x| x.clone()),
-                BinOp::Mul => return self.with(self.v.bin(op, &b.v), |x| x.bin(BinOp::Mul, &b.v)),
-                BinOp::Div => return self.with(self.v.bin(op, &b.v), |x| x.bin(BinOp::Div, &b.v)),
-                _ => {}
-            }
+        // With one side constant (no directions) and neither value empty, the rules lose their
+        // zero terms: 0 + y = y, 0·v = 0 (no product, no sum). Both sides with directions (the
+        // common case) skip this test without looking at the values.
+        let zero_terms = matches!(op, BinOp::Add | BinOp::Sub | BinOp::Mul);
+        let constant_a = self.n == 0 && b.n > 0 && zero_terms;
+        let constant_b = b.n == 0 && self.n > 0 && (zero_terms || op == BinOp::Div);
+        if (constant_a || constant_b) && !self.v.value().is_empty() && !b.v.value().is_empty() {
+            let v = self.v.bin(op, &b.v);
+            return match (constant_a, op) {
+                (true, BinOp::Add) => b.with(v, |y| y.clone()),
+                (true, BinOp::Sub) => b.with(v, |y| y.neg()),
+                (true, _) => b.with(v, |y| self.v.bin(BinOp::Mul, y)),
+                (false, BinOp::Add | BinOp::Sub) => self.with(v, |x| x.clone()),
+                (false, BinOp::Mul) => self.with(v, |x| x.bin(BinOp::Mul, &b.v)),
+                (false, _) => self.with(v, |x| x.bin(BinOp::Div, &b.v)),
+            };
         }
         match op {
             BinOp::Add => self.zip(b, self.v.bin(op, &b.v), |x, y| x.bin(BinOp::Add, y)),
