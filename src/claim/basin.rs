@@ -100,9 +100,10 @@ impl TileProver for Prover {
         while covers.len() < MAX_SHELLS {
             let inner = radii[radii.len() - 1];
             let r = inner / SHRINK;
-            let mut c =
-                self.shells
-                    .cover(&Data::shell(ls.clone(), r, inner, 0.0), tile, gain, trial);
+            // Each shell is the one inside it scaled by 1/SHRINK, its target too: its cover
+            // repeats that one's splits.
+            let shell = Data::shell(ls.clone(), r, inner, 0.0);
+            let mut c = self.shells.cover(&shell, tile, gain, trial, covers.last());
             if !c.tree.proved() {
                 let why = c.tree.open.first().map_or(String::new(), |o| {
                     let r = o.reason.as_str();

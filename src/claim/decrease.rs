@@ -354,6 +354,7 @@ impl TileProver for Prover {
                     &|bx: &Boxd, depth: u32| self.decide(k, bx, depth, tile, b),
                     root,
                     budget,
+                    None,
                 );
                 CoverRecord {
                     place: pe.name.clone(),

@@ -33,7 +33,7 @@
 use super::orbit::FixedPointProver;
 use super::place::{fails, holds, PlaceEval};
 use super::{tile_mid, Center, Claim, CoverRecord, FixedPoint, Run, Spec, TileOutcome, TileProver};
-use crate::cover::{build, leaf, Boxd, Budget, Decision};
+use crate::cover::{build, leaf, Boxd, Budget, Decision, LeafIndex};
 use crate::eval::context::{compile_function, Extras, Loop, Place};
 use crate::eval::program::{Program, Slot};
 use crate::eval::scalar::I;
@@ -462,19 +462,24 @@ impl Contraction {
         norm2(&image).sup() <= r2.inf()
     }
 
-    /// The cover of the ellipsoid, in its coordinates.
+    /// The cover of the ellipsoid, in its coordinates; with `earlier`, the cover of a smaller
+    /// ellipsoid of the same shape, whose splits it repeats (`cover::build`; the coordinates
+    /// scale with the radius, so the boxes that had to be split there are the scaled ones here).
     pub fn cover(
         &self,
         d: &Data,
         tile: &Boxd,
         gain: Option<&[Vec<f64>]>,
         budget: Budget,
+        earlier: Option<&CoverRecord>,
     ) -> CoverRecord {
         let c = self.center(tile, gain);
+        let splits = earlier.and_then(|e| LeafIndex::new(e.tree.root.as_ref()?, &e.tree.code));
         let tree = build(
             &|bx: &Boxd, depth: u32| self.decide(d, &c, bx, depth, tile, gain),
             self.root(d),
             budget,
+            splits.as_ref(),
         );
         CoverRecord {
             place: "ellipsoid".into(),
@@ -678,7 +683,7 @@ impl Contraction {
                 max_leaves: trial.max_leaves.min(used.max(256)),
                 ..trial
             };
-            let c = self.cover(&d, tile, gain, limit);
+            let c = self.cover(&d, tile, gain, limit, last.map(|(_, c)| c));
             c.tree.proved().then_some((d, c))
         };
         // Double until a cover fails, then bisect geometrically four times: the radius found is
@@ -754,7 +759,7 @@ impl Contraction {
             max_leaves: trial.max_leaves.min(FIRST_ATTEMPT),
             ..trial
         };
-        match self.cover(&d, tile, gain, first).tree.open.first() {
+        match self.cover(&d, tile, gain, first, None).tree.open.first() {
             // The attempt's budget is the search's own, not --max-boxes or --max-depth.
             Some(o) => {
                 let why = ["max-boxes: ", "max-depth: "]

@@ -139,6 +139,7 @@ impl TileProver for Prover {
                         &|bx: &Boxd, depth: u32| self.decide(k, bx, depth, tile),
                         root,
                         budget,
+                        None,
                     ),
                     ranks: None,
                 }

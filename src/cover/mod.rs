@@ -241,12 +241,20 @@ enum Node {
 /// budget, its boxes are asked for a final decision; a box that still wants a split becomes an
 /// undecided leaf naming the limit. Once a level has a refuted leaf, the claim is refuted on
 /// the tile: the boxes still to be split become undecided leaves without further work.
-pub fn build(decide: &dyn Decide, root: Boxd, budget: Budget) -> Tree {
+///
+/// With `splits`, the tree of an earlier, similar problem (an ellipsoid of a smaller radius, in
+/// coordinates that scale with it): a box at one of its split nodes is split the same way
+/// without a decision, and decided as usual below its leaves. Only leaves prove anything, so
+/// the tree is as valid as one built from scratch; it saves the decisions that would fail.
+pub fn build(decide: &dyn Decide, root: Boxd, budget: Budget, splits: Option<&LeafIndex>) -> Tree {
     use rayon::prelude::*;
     let max_depth = budget.max_depth.min(200);
     let mut levels: Vec<Vec<Node>> = Vec::new();
     let mut open_by_level: Vec<Vec<(u32, String, Option<Value>)>> = Vec::new();
     let mut current: Vec<Boxd> = vec![root.clone()];
+    // The node of `splits` each box of `current` stands at, if any.
+    let mut followed: Vec<Option<usize>> = vec![splits.map(|_| 0)];
+    let split_of = |node: Option<usize>| splits.zip(node).and_then(|(s, n)| s.split_of(n));
     let mut leaves_so_far: u64 = 0;
     let mut examined = 0u64;
     let mut depth = 0u32;
@@ -264,9 +272,17 @@ pub fn build(decide: &dyn Decide, root: Boxd, budget: Budget) -> Tree {
         }
         let decisions: Vec<Decision> = current
             .par_iter()
-            .map(|b| decide.decide(b, depth))
+            .zip(&followed)
+            .map(|(b, n)| match split_of(*n) {
+                Some((dim, ..)) if b.split(dim).is_some() => Decision::Split(dim),
+                _ => decide.decide(b, depth),
+            })
             .collect();
-        examined += current.len() as u64;
+        examined += current
+            .iter()
+            .zip(&followed)
+            .filter(|(b, n)| split_of(**n).is_none_or(|(dim, ..)| b.split(dim).is_none()))
+            .count() as u64;
         let splits = decisions
             .iter()
             .filter(|d| matches!(d, Decision::Split(_)))
@@ -298,6 +314,7 @@ pub fn build(decide: &dyn Decide, root: Boxd, budget: Budget) -> Tree {
         let mut nodes = Vec::with_capacity(current.len());
         let mut opens = Vec::new();
         let mut next = Vec::new();
+        let mut next_followed = Vec::new();
         for (i, (b, d)) in current.iter().zip(decisions).enumerate() {
             let node = match d {
                 Decision::Leaf(c) => Node::Leaf(c),
@@ -315,6 +332,12 @@ pub fn build(decide: &dyn Decide, root: Boxd, budget: Budget) -> Tree {
                         let child = next.len() as u32;
                         next.push(l);
                         next.push(u);
+                        match split_of(followed[i]) {
+                            Some((d, lower, upper)) if d == dim => {
+                                next_followed.extend([Some(lower), Some(upper)])
+                            }
+                            _ => next_followed.extend([None, None]),
+                        }
                         Node::Split {
                             dim: dim as u8,
                             child,
@@ -342,6 +365,7 @@ pub fn build(decide: &dyn Decide, root: Boxd, budget: Budget) -> Tree {
         levels.push(nodes);
         open_by_level.push(opens);
         current = next;
+        followed = next_followed;
         depth += 1;
     }
     encode(&levels, &open_by_level, root, examined)
@@ -468,6 +492,16 @@ impl LeafIndex {
         (i == bytes.len()).then_some(LeafIndex { nodes })
     }
 
+    /// Node `n`'s split: its dimension and its two children's nodes (`None` at a leaf).
+    fn split_of(&self, n: usize) -> Option<(usize, usize, usize)> {
+        match self.nodes.get(n)? {
+            IndexNode::Split {
+                dim, lower, upper, ..
+            } => Some((*dim, *lower, *upper)),
+            IndexNode::Leaf(_) => None,
+        }
+    }
+
     /// The leaves whose closed boxes meet the box `x` (given inside the root).
     pub fn meeting(&self, x: &[I]) -> Vec<usize> {
         let mut out = Vec::new();
@@ -518,7 +552,7 @@ mod tests {
                 Decision::Split(depth as usize % 3)
             }
         };
-        let t = build(&decide, root.clone(), budget());
+        let t = build(&decide, root.clone(), budget(), None);
         assert!(!t.proved());
         let ls = decode(&root, &t.code).unwrap();
         assert_eq!(ls.len() as u64, t.leaves);
@@ -534,7 +568,55 @@ mod tests {
             .sum();
         assert!((vol - 8.0).abs() < 1e-12);
         assert!(t.open.iter().all(|o| o.path.len() == 9));
-        assert_eq!(build(&decide, root, budget()).code, t.code);
+        assert_eq!(build(&decide, root, budget(), None).code, t.code);
+    }
+
+    /// A decision that scales with the root: [−r, r]² split (along the wider side) until a box
+    /// is outside the disc of radius r/2 about (r/3, −r/5) or narrower than r/8.
+    fn disc(r: f64) -> impl Fn(&Boxd, u32) -> Decision + Sync {
+        move |b: &Boxd, _| {
+            let centre = [r / 3.0, -r / 5.0];
+            let gap = |d: usize| (b.lo[d] - centre[d]).max(centre[d] - b.hi[d]).max(0.0);
+            if gap(0).hypot(gap(1)) > r / 2.0 {
+                Decision::Leaf(leaf::OUTSIDE)
+            } else if b.width(0) < r / 8.0 && b.width(1) < r / 8.0 {
+                Decision::Leaf(leaf::BOUND)
+            } else {
+                Decision::Split(usize::from(b.width(1) > b.width(0)))
+            }
+        }
+    }
+
+    #[test]
+    fn an_earlier_trees_splits_give_the_tree_built_from_scratch() {
+        let square = |r: f64| Boxd::new(&[(-r, r), (-r, r)]);
+        let small = build(&disc(1.0), square(1.0), budget(), None);
+        let index = LeafIndex::new(&square(1.0), &small.code).unwrap();
+        let scratch = build(&disc(2.0), square(2.0), budget(), None);
+        let followed = build(&disc(2.0), square(2.0), budget(), Some(&index));
+        assert_eq!(followed.code, scratch.code);
+        assert!(
+            followed.examined < scratch.examined,
+            "the splits were decided again"
+        );
+        // Where the new problem needs fewer splits, the earlier ones are still made, and every
+        // leaf is still decided by the new rule.
+        let coarse = |b: &Boxd, d: u32| {
+            if d >= 2 {
+                Decision::Leaf(leaf::BOUND)
+            } else {
+                Decision::Split(b.widest())
+            }
+        };
+        let t = build(&coarse, square(2.0), budget(), Some(&index));
+        assert_eq!(t.leaves, small.leaves);
+        assert!(
+            t.proved()
+                && decode(&square(2.0), &t.code)
+                    .unwrap()
+                    .iter()
+                    .all(|l| l.1 == leaf::BOUND)
+        );
     }
 
     #[test]
@@ -547,6 +629,7 @@ mod tests {
                 max_depth: 3,
                 max_leaves: 100,
             },
+            None,
         );
         assert_eq!(t.leaves, 8);
         assert!(t.open.iter().all(|o| o.reason.starts_with("max-depth")));
