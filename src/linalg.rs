@@ -25,13 +25,24 @@ pub fn point(m: &[Vec<f64>]) -> IMat {
         .collect()
 }
 
-/// A · B.
+/// A · B. A product with a factor exactly 0 and the other non-empty is 0 and is skipped
+/// (triangular factors are half zeros).
 pub fn mul(a: &IMat, b: &IMat) -> IMat {
     let (n, k, m) = (a.len(), b.len(), b.first().map_or(0, |r| r.len()));
+    let zero = |x: &I| x.inf() == 0.0 && x.sup() == 0.0;
+    let vanishes = |x: &I, y: &I| (zero(x) && !y.is_empty()) || (zero(y) && !x.is_empty());
     (0..n)
         .map(|i| {
             (0..m)
-                .map(|j| (0..k).fold(pt(0.0), |acc, l| acc + a[i][l] * b[l][j]))
+                .map(|j| {
+                    (0..k).fold(pt(0.0), |acc, l| {
+                        if vanishes(&a[i][l], &b[l][j]) {
+                            acc
+                        } else {
+                            acc + a[i][l] * b[l][j]
+                        }
+                    })
+                })
                 .collect()
         })
         .collect()

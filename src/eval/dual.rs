@@ -115,10 +115,21 @@ impl<S: Scalar> Scalar for Dual<S> {
         match op {
             BinOp::Add => self.zip(b, self.v.bin(op, &b.v), |x, y| x.bin(BinOp::Add, y)),
             BinOp::Sub => self.zip(b, self.v.bin(op, &b.v), |x, y| x.bin(BinOp::Sub, y)),
-            BinOp::Mul => self.zip(b, self.v.bin(op, &b.v), |x, y| {
-                x.bin(BinOp::Mul, &b.v)
-                    .bin(BinOp::Add, &self.v.bin(BinOp::Mul, y))
-            }),
+            // A derivative that is exactly 0 (an input's unit seed in another direction) drops
+            // its term: 0·v = 0 and 0 + w = w for non-empty intervals.
+            BinOp::Mul => {
+                let (a_ok, b_ok) = (!self.v.value().is_empty(), !b.v.value().is_empty());
+                self.zip(b, self.v.bin(op, &b.v), |x, y| {
+                    if b_ok && x.is_zero_interval() {
+                        self.v.bin(BinOp::Mul, y)
+                    } else if a_ok && y.is_zero_interval() {
+                        x.bin(BinOp::Mul, &b.v)
+                    } else {
+                        x.bin(BinOp::Mul, &b.v)
+                            .bin(BinOp::Add, &self.v.bin(BinOp::Mul, y))
+                    }
+                })
+            }
             BinOp::Div => {
                 let q = self.v.bin(BinOp::Div, &b.v);
                 self.zip(b, q.clone(), |x, y| {
@@ -278,23 +289,68 @@ mod tests {
         (end(), end()).prop_filter_map("a side", |(a, b)| I::try_from((a.min(b), a.max(b))).ok())
     }
 
+    /// The sum, difference, product, quotient, min and max rules written out in full (in the
+    /// interval operations of `Scalar`), with no term skipped: what every shortcut of `bin`
+    /// must reproduce.
+    fn full_rule(op: BinOp, a: &Dual<I>, b: &Dual<I>) -> Dual<I> {
+        let n = a.n.max(b.n);
+        let zero = iv(0.0, 0.0);
+        let da = |i: usize| if i < a.n { a.d[i] } else { zero };
+        let db = |i: usize| if i < b.n { b.d[i] } else { zero };
+        let (add, sub, mul, div) = (BinOp::Add, BinOp::Sub, BinOp::Mul, BinOp::Div);
+        let q = a.v.bin(div, &b.v);
+        let below = |x: &I, y: &I| !x.is_empty() && !y.is_empty() && x.sup() < y.inf();
+        let (a_below, b_below) = (below(&a.v, &b.v), below(&b.v, &a.v));
+        let (pick_a, pick_b) = if op == BinOp::Min {
+            (a_below, b_below)
+        } else {
+            (b_below, a_below)
+        };
+        let d = std::array::from_fn(|i| match op {
+            _ if i >= n => zero,
+            BinOp::Min | BinOp::Max if pick_a => da(i),
+            BinOp::Min | BinOp::Max if pick_b => db(i),
+            BinOp::Min | BinOp::Max => da(i).hull(&db(i)),
+            BinOp::Add => da(i).bin(add, &db(i)),
+            BinOp::Sub => da(i).bin(sub, &db(i)),
+            BinOp::Mul => da(i).bin(mul, &b.v).bin(add, &a.v.bin(mul, &db(i))),
+            _ => da(i).bin(sub, &q.bin(mul, &db(i))).bin(div, &b.v),
+        });
+        Dual {
+            v: a.v.bin(op, &b.v),
+            d,
+            n,
+        }
+    }
+
+    fn dual(n: usize) -> impl proptest::strategy::Strategy<Value = Dual<I>> {
+        use proptest::prelude::*;
+        let derivative = prop_oneof![Just(iv(0.0, 0.0)), interval()];
+        let value = prop_oneof![9 => interval(), 1 => Just(I::EMPTY)];
+        (value, proptest::collection::vec(derivative, n)).prop_map(move |(v, d)| Dual {
+            v,
+            d: std::array::from_fn(|i| d.get(i).copied().unwrap_or(iv(0.0, 0.0))),
+            n,
+        })
+    }
+
     proptest::proptest! {
-        /// A constant (no directions) combined with a variable skips the rules' zero terms;
-        /// the result is the general rule's, bit for bit: the constant with explicit zero
-        /// derivatives goes through the general rule.
+        /// A constant (no directions) combined with a variable, and derivatives that are
+        /// exactly 0, skip the rules' zero terms; the result is the full rule's, bit for bit
+        /// (min and max: the side certainly smaller or larger, else the hull).
         #[test]
-        fn a_constant_operand_gives_the_general_rules_result(
+        fn the_shortcuts_give_the_full_rules_result(
+            x in dual(3),
+            y in dual(3),
             c in interval(),
-            v in interval(),
-            d in proptest::collection::vec(interval(), 3),
         ) {
-            let x = Dual { v, d: std::array::from_fn(|i| d.get(i).copied().unwrap_or(iv(0.0, 0.0))), n: 3 };
-            let short = Dual::constant(c, 0);
-            let long = Dual::constant(c, 3);
+            let constant = Dual::constant(c, 0);
+            // Beyond its directions a dual's derivatives are zero.
             let same = |a: &Dual<I>, b: &Dual<I>| a.v == b.v && a.d[..3] == b.d[..3];
-            for op in [BinOp::Add, BinOp::Sub, BinOp::Mul, BinOp::Div] {
-                proptest::prop_assert!(same(&short.bin(op, &x), &long.bin(op, &x)), "{op:?} c x");
-                proptest::prop_assert!(same(&x.bin(op, &short), &x.bin(op, &long)), "{op:?} x c");
+            for op in [BinOp::Add, BinOp::Sub, BinOp::Mul, BinOp::Div, BinOp::Min, BinOp::Max] {
+                for (a, b) in [(&x, &y), (&constant, &x), (&x, &constant)] {
+                    proptest::prop_assert!(same(&a.bin(op, b), &full_rule(op, a, b)), "{op:?} {a:?} {b:?}");
+                }
             }
         }
     }

@@ -86,6 +86,11 @@ pub trait Scalar: Clone + std::fmt::Debug + Send + Sync {
     fn value(&self) -> I;
     /// A value enclosing every point of `x` (for point types: its midpoint).
     fn from_interval(x: I) -> Self;
+    /// Whether this is the interval [0, 0], whose product with any non-empty interval is
+    /// [0, 0] (false for the other types, which are never treated as zero).
+    fn is_zero_interval(&self) -> bool {
+        false
+    }
 }
 
 /// The value of a partial operation whose argument `arg` may leave its domain (`outside`): the
@@ -103,6 +108,9 @@ fn partial(arg: I, outside: bool, value: I) -> I {
 }
 
 impl Scalar for I {
+    fn is_zero_interval(&self) -> bool {
+        self.inf() == 0.0 && self.sup() == 0.0
+    }
     fn constant(c: &Constant) -> Self {
         I::try_from((c.lo, c.hi)).unwrap_or(I::EMPTY)
     }
