@@ -463,8 +463,9 @@ impl Contraction {
     }
 
     /// The cover of the ellipsoid, in its coordinates; with `earlier`, the cover of a smaller
-    /// ellipsoid of the same shape, whose splits it repeats (`cover::build`; the coordinates
-    /// scale with the radius, so the boxes that had to be split there are the scaled ones here).
+    /// ellipsoid of the same shape, whose splits it repeats (`cover::build`; the root [−r, r]ⁿ
+    /// scales with the radius, so the boxes that had to be split there are, roughly scaled,
+    /// the ones most likely to need a split here: f is not linear).
     pub fn cover(
         &self,
         d: &Data,

@@ -9,8 +9,8 @@
 //! every leaf box from the root and the code.
 //!
 //! Each level of a tree is decided in parallel (rayon) but kept in order, and budgets apply to
-//! whole levels, so the tree depends only on the decisions, never on scheduling: the output is
-//! the same for any number of threads.
+//! whole levels, so the tree depends only on the decisions (and on the earlier tree whose splits
+//! it follows, if any), never on scheduling: the output is the same for any number of threads.
 
 use crate::eval::scalar::I;
 use serde_json::Value;
@@ -244,8 +244,13 @@ enum Node {
 ///
 /// With `splits`, the tree of an earlier, similar problem (an ellipsoid of a smaller radius, in
 /// coordinates that scale with it): a box at one of its split nodes is split the same way
-/// without a decision, and decided as usual below its leaves. Only leaves prove anything, so
-/// the tree is as valid as one built from scratch; it saves the decisions that would fail.
+/// without a decision (unless it cannot be split that way: then it is decided), and boxes are
+/// decided as usual below its leaves. Only leaves prove anything, and every leaf is still
+/// decided, so the tree is as valid as one built from scratch. It saves the decisions at the
+/// followed nodes, where the new rule would mostly ask for a split too; where it would have
+/// proved a leaf, the tree is larger than from scratch (and may meet its budget sooner). A
+/// followed node is never decided, so a rule whose refutations matter must not follow splits
+/// (the ellipsoid rules do not refute).
 pub fn build(decide: &dyn Decide, root: Boxd, budget: Budget, splits: Option<&LeafIndex>) -> Tree {
     use rayon::prelude::*;
     let max_depth = budget.max_depth.min(200);
@@ -617,6 +622,28 @@ mod tests {
                     .iter()
                     .all(|l| l.1 == leaf::BOUND)
         );
+    }
+
+    #[test]
+    fn a_followed_tree_keeps_its_budget_and_decides_every_leaf() {
+        let square = |r: f64| Boxd::new(&[(-r, r), (-r, r)]);
+        let small = build(&disc(1.0), square(1.0), budget(), None);
+        let index = LeafIndex::new(&square(1.0), &small.code).unwrap();
+        let tight = Budget {
+            max_depth: 64,
+            max_leaves: small.leaves / 3,
+        };
+        let t = build(&disc(2.0), square(2.0), tight, Some(&index));
+        assert!(t.leaves <= tight.max_leaves && !t.proved());
+        assert!(t.open.iter().all(|o| o.reason.starts_with("max-boxes")));
+        // Every settled leaf carries the letter the rule gives its box.
+        let rule = disc(2.0);
+        for (bx, letter) in decode(&square(2.0), &t.code).unwrap() {
+            match rule(&bx, 0) {
+                Decision::Leaf(c) => assert_eq!(c, letter),
+                _ => assert_eq!(letter, leaf::UNDECIDED),
+            }
+        }
     }
 
     #[test]
