@@ -140,32 +140,6 @@ mod tests {
     }
 }
 
-#[cfg(test)]
-mod sample {
-    #[test]
-    #[ignore]
-    fn write_samples() {
-        {
-            let name = "oscillator";
-            let text = std::fs::read_to_string(format!(
-                "{}/models/{name}.toml",
-                env!("CARGO_MANIFEST_DIR")
-            ))
-            .unwrap();
-            let m = crate::model::file::read(&text).unwrap();
-            let v = super::model(&m);
-            let ids = crate::eval::identity::prove_model(&m).unwrap();
-            let out =
-                serde_json::json!({"model": v, "model_hash": super::hash(&v), "identities": ids});
-            std::fs::write(
-                format!("/tmp/samples/{name}.json"),
-                serde_json::to_string_pretty(&out).unwrap(),
-            )
-            .unwrap();
-        }
-    }
-}
-
 /// Why a canonical form could not be read.
 fn bad(what: &str) -> String {
     format!("the certificate's model is malformed: {what}")
