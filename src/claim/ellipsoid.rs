@@ -916,13 +916,17 @@ mod tests {
     /// A box of the ellipsoid's cover where the set R = {dR ≤ 0} does not certainly hold is
     /// never a contraction leaf: the set is proved on the box, not assumed (narrowing dR to
     /// ≤ 0 first would make the test vacuous).
-    #[test]
-    fn the_set_is_proved_not_assumed() {
+    /// The oscillator's `contraction` claim, compiled.
+    fn oscillator_contraction() -> Contraction {
         let text = include_str!("../../models/oscillator.toml");
         let m = crate::model::file::read(text).unwrap();
         let claims = Claim::all(&m).unwrap();
-        let c =
-            Contraction::new(&m, Claim::find(&claims, "contraction").unwrap(), &claims).unwrap();
+        Contraction::new(&m, Claim::find(&claims, "contraction").unwrap(), &claims).unwrap()
+    }
+
+    #[test]
+    fn the_set_is_proved_not_assumed() {
+        let c = oscillator_contraction();
         let tile = Boxd::new(&[(0.0, 0.0208)]);
         let d = Data::new(vec![vec![1.0, 0.0], vec![0.0, 1.0]], 100.0, 0.99999);
         // β ∈ [0, 0.04], v ∈ [−2.7, 0.74]: E reaches 3.7 > E_c ≈ 1.04.
@@ -936,13 +940,8 @@ mod tests {
     /// each is taken once, and another tile, budget or claim setting is not confused with it.
     #[test]
     fn a_remembered_search_is_the_search_made_anew() {
-        let text = include_str!("../../models/oscillator.toml");
-        let m = crate::model::file::read(text).unwrap();
-        let claims = Claim::all(&m).unwrap();
-        let c =
-            Contraction::new(&m, Claim::find(&claims, "contraction").unwrap(), &claims).unwrap();
-        let mut shells =
-            Contraction::new(&m, Claim::find(&claims, "contraction").unwrap(), &claims).unwrap();
+        let c = oscillator_contraction();
+        let mut shells = oscillator_contraction();
         shells.contracts = false;
         let tile = Boxd::new(&[(0.0, 0.0208)]);
         let budget = Budget {

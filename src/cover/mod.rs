@@ -275,19 +275,21 @@ pub fn build(decide: &dyn Decide, root: Boxd, budget: Budget, splits: Option<&Le
             );
             break;
         }
-        let decisions: Vec<Decision> = current
-            .par_iter()
-            .zip(&followed)
-            .map(|(b, n)| match split_of(*n) {
-                Some((dim, ..)) if b.split(dim).is_some() => Decision::Split(dim),
-                _ => decide.decide(b, depth),
-            })
-            .collect();
-        examined += current
+        // The followed split of each box, where the box can be split that way.
+        let follow: Vec<Option<usize>> = current
             .iter()
             .zip(&followed)
-            .filter(|(b, n)| split_of(**n).is_none_or(|(dim, ..)| b.split(dim).is_none()))
-            .count() as u64;
+            .map(|(b, n)| {
+                let dim = split_of(*n)?.0;
+                split_point(b.lo[dim], b.hi[dim]).map(|_| dim)
+            })
+            .collect();
+        let decisions: Vec<Decision> = current
+            .par_iter()
+            .zip(&follow)
+            .map(|(b, f)| f.map_or_else(|| decide.decide(b, depth), Decision::Split))
+            .collect();
+        examined += follow.iter().filter(|f| f.is_none()).count() as u64;
         let splits = decisions
             .iter()
             .filter(|d| matches!(d, Decision::Split(_)))
@@ -338,7 +340,7 @@ pub fn build(decide: &dyn Decide, root: Boxd, budget: Budget, splits: Option<&Le
                         next.push(l);
                         next.push(u);
                         match split_of(followed[i]) {
-                            Some((d, lower, upper)) if d == dim => {
+                            Some((_, lower, upper)) if follow[i] == Some(dim) => {
                                 next_followed.extend([Some(lower), Some(upper)])
                             }
                             _ => next_followed.extend([None, None]),
