@@ -13,7 +13,8 @@
 //!
 //! The prover takes E from the contraction claim's search, the shape L as `ellipsoid-invariance`
 //! chooses it (the `widest` of the contraction claim), R_N the largest radius of the inclusion,
-//! and grows shells outward, Rₖ = Rₖ₊₁/0.9, until one is not proved within an attempt's budget.
+//! and grows shells outward, Rₖ = Rₖ₊₁/0.9, until one is not proved (within an attempt's budget, or
+//! with a box of its cover that no subdivision proves).
 
 use super::ellipsoid::{Contraction, Data, Radius, TileSetup};
 use super::{Claim, Run, TileOutcome, TileProver};
@@ -93,7 +94,7 @@ impl TileProver for Prover {
             );
         };
         // Shells grow outward from ρ, each mapped into the one inside it, until one is not
-        // proved within an attempt's budget.
+        // proved within an attempt's budget (or has a box no subdivision proves).
         let trial = Contraction::trial(budget);
         let (mut radii, mut covers) = (vec![rho], Vec::new());
         let mut stopped = format!("{MAX_SHELLS} shells, the most a basin has");
@@ -105,14 +106,12 @@ impl TileProver for Prover {
             let shell = Data::shell(ls.clone(), r, inner, 0.0);
             let mut c = self.shells.cover(&shell, tile, gain, trial, covers.last());
             if !c.tree.proved() {
-                let why = c.tree.open.first().map_or(String::new(), |o| {
-                    let r = o.reason.as_str();
-                    format!(": {}", r.strip_prefix("max-boxes: ").unwrap_or(r))
-                });
-                stopped = format!(
-                    "the shell of radius {r:.3e} is not proved mapped into radius {inner:.3e} within an attempt's {} boxes (a quarter of max-boxes){why}",
-                    trial.max_leaves
-                );
+                let (limit, why) = c.tree.why_open().unwrap_or((None, "no reason"));
+                let n = trial.max_leaves;
+                stopped = match limit {
+                    Some(_) => format!("the shell of radius {r:.3e} is not proved mapped into radius {inner:.3e} within an attempt's {n} boxes (a quarter of max-boxes): {why}"),
+                    None => format!("the shell of radius {r:.3e} is not proved mapped into radius {inner:.3e}: a box of its cover cannot be proved however far it is split ({why})"),
+                };
                 break;
             }
             c.place = "shell".into();

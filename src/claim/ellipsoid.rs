@@ -412,6 +412,9 @@ impl Contraction {
                 return Decision::Leaf(leaf::CONTRACT);
             }
         }
+        if let Some(why) = self.hopeless(d, c, &y, tile, gain) {
+            return Decision::Hopeless(why);
+        }
         if depth == u32::MAX {
             return Decision::Undecided(if only && inside && self.contracts {
                 "‖Df‖_P < λ not proved on the box".into()
@@ -422,6 +425,71 @@ impl Contraction {
             });
         }
         Decision::Split(bx.widest())
+    }
+
+    /// Why no box of the cover that holds the midpoint ỹ of Y can ever be proved, if that can
+    /// be seen at ỹ: ỹ is certainly in the open ball ‖y‖ < r (so no such box is outside it),
+    /// and X̃ = c(P) + T·ỹ is possibly in the domain (so no such box is outside it: a box's
+    /// enclosures hold the point's), but at X̃ the `c` rule's tests of the set and the branch,
+    /// or its test ‖LᵀJT‖₂ < λ, do not hold. Each of these tests is inclusion-monotone, so
+    /// it fails on every box containing ỹ: the cover cannot be proved however far it is
+    /// split (mostly because c(P) over the tile is as wide as that). (An impact time certified
+    /// on a box but not at the point would break the monotonicity: the search would then give
+    /// up a radius it could prove, a smaller result, never a wrong one.) The mean-value form of
+    /// `ellipsoid-invariance` is not monotone: there only an image certainly outside the image
+    /// ellipsoid counts (f(x̃) ∉ E at every parameter). A search's speed depends on this, never
+    /// a proof: a cover with a hopeless box is not proved, and is never stored.
+    fn hopeless(
+        &self,
+        d: &Data,
+        c: &[I],
+        y: &[I],
+        tile: &Boxd,
+        gain: Option<&[Vec<f64>]>,
+    ) -> Option<String> {
+        let ym: Vec<I> = y.iter().map(|v| pt(v.mid())).collect();
+        let r2 = pt(d.radius) * pt(d.radius);
+        let xm = d.states(c, &ym);
+        if norm2(&ym).sup() >= r2.inf() || xm.iter().any(|v| !v.is_common_interval()) {
+            return None;
+        }
+        let xb = Boxd::new(&xm.iter().map(|v| (v.inf(), v.sup())).collect::<Vec<_>>());
+        let vals = self.place.eval(&xb, tile, gain, true);
+        let pe = &self.place;
+        if pe
+            .ctx
+            .narrow
+            .iter()
+            .any(|n| vals[n.target as usize].is_empty())
+            || pe.ctx.domain.iter().any(|k| fails(&vals, k))
+        {
+            return None;
+        }
+        let b = &pe.ctx.branches[self.branch];
+        let only = (pe.ctx.branches.iter().enumerate())
+            .all(|(k, o)| k == self.branch || o.guard.iter().any(|g| fails(&vals, g)));
+        let mut cons = pe
+            .ctx
+            .check
+            .iter()
+            .chain(&b.guard)
+            .chain(&b.image_constraints);
+        if !only || !cons.all(|k| holds(&vals, k)) || !pe.valid(&vals, b) {
+            return Some("its midpoint is not proved inside the set and the branch".into());
+        }
+        if self.contracts {
+            let j = self.jacobian(&xm, tile, gain);
+            return (!d.contracts(&j)).then(|| "‖Df‖_P < λ is not proved at its midpoint".into());
+        }
+        let fz: Vec<I> = b
+            .image
+            .iter()
+            .zip(c)
+            .map(|(s, ci)| vals[*s as usize] - *ci)
+            .collect();
+        let ri2 = pt(d.image_radius) * pt(d.image_radius);
+        (norm2(&d.coordinates(&fz)).inf() > ri2.sup())
+            .then(|| "the image of its midpoint is outside the ellipsoid".into())
     }
 
     /// The mean-value rule of `ellipsoid-invariance` on a leaf Y (states X = c + T·Y, J ⊇ Df(X)):
@@ -760,15 +828,13 @@ impl Contraction {
             max_leaves: trial.max_leaves.min(FIRST_ATTEMPT),
             ..trial
         };
-        match self.cover(&d, tile, gain, first, None).tree.open.first() {
+        match self.cover(&d, tile, gain, first, None).tree.why_open() {
             // The attempt's budget is the search's own, not --max-boxes or --max-depth.
-            Some(o) => {
-                let why = ["max-boxes: ", "max-depth: "]
-                    .iter()
-                    .fold(o.reason.as_str(), |r, p| r.strip_prefix(p).unwrap_or(r));
+            Some((Some(_), why)) => {
                 let n = first.max_leaves;
                 format!("{what} is not proved within the search's first attempt of {n} boxes (its own budget: no flag raises it; a smaller parameter tile, or another shape or gain, may help): {why}")
             }
+            Some((None, why)) => format!("{what} is not proved: a box of its cover cannot be proved however far it is split (a smaller parameter tile, or another shape or gain, may help): {why}"),
             None => format!("{what} is proved, but not the tile's conditions (λ < 1, L triangular with a positive diagonal, the centre in the domain)"),
         }
     }
@@ -913,9 +979,6 @@ impl Contraction {
 mod tests {
     use super::*;
 
-    /// A box of the ellipsoid's cover where the set R = {dR ≤ 0} does not certainly hold is
-    /// never a contraction leaf: the set is proved on the box, not assumed (narrowing dR to
-    /// ≤ 0 first would make the test vacuous).
     /// The oscillator's `contraction` claim, compiled.
     fn oscillator_contraction() -> Contraction {
         let text = include_str!("../../models/oscillator.toml");
@@ -924,6 +987,9 @@ mod tests {
         Contraction::new(&m, Claim::find(&claims, "contraction").unwrap(), &claims).unwrap()
     }
 
+    /// A box of the ellipsoid's cover where the set R = {dR ≤ 0} does not certainly hold is
+    /// never a contraction leaf: the set is proved on the box, not assumed (narrowing dR to
+    /// ≤ 0 first would make the test vacuous).
     #[test]
     fn the_set_is_proved_not_assumed() {
         let c = oscillator_contraction();
@@ -934,6 +1000,57 @@ mod tests {
         assert!(
             !matches!(c.decide(&d, &c.center(&tile, None), &bx, u32::MAX, &tile, None), Decision::Leaf(l) if l == leaf::CONTRACT)
         );
+    }
+
+    /// A cover too large to be proved stops at a hopeless box long before its budget, and no
+    /// box around that box's midpoint is ever decided, however small: each is split (or, at
+    /// the last level, undecided), so no subdivision could have proved the cover. The
+    /// ellipsoid twice the one the search proves on this tile reaches the guard's edge.
+    #[test]
+    fn no_box_around_a_hopeless_midpoint_is_proved() {
+        let c = oscillator_contraction();
+        let tile = Boxd::new(&[(0.0, 0.0208)]);
+        let (l, lam0) = c.shape(&tile, None).unwrap();
+        let d = Data::new(l, 0.55, Contraction::lambda(lam0, 1));
+        let budget = Budget {
+            max_depth: 40,
+            max_leaves: 1 << 16,
+        };
+        let cover = c.cover(&d, &tile, None, budget, None);
+        assert!(
+            !cover.tree.proved() && cover.tree.leaves < 2000,
+            "{}",
+            cover.tree.leaves
+        );
+        let (limit, why) = cover.tree.why_open().unwrap();
+        assert!(limit.is_none() && why.contains("midpoint"), "{why}");
+        let center = c.center(&tile, None);
+        let hopeless: Vec<&Boxd> = (cover.tree.open.iter())
+            .filter(|o| !o.reason.starts_with("not examined"))
+            .map(|o| &o.bx)
+            .collect();
+        assert!(!hopeless.is_empty());
+        for bx in hopeless {
+            let m: Vec<f64> = bx.sides().iter().map(|v| v.mid()).collect();
+            for k in 1..=30 {
+                let w = 0.5f64.powi(k);
+                // Boxes around the midpoint, centred and off-centre.
+                for shift in [0.0, 0.4, -0.4] {
+                    let sides: Vec<(f64, f64)> = (0..m.len())
+                        .map(|i| {
+                            let h = w * (bx.hi[i] - bx.lo[i]) / 2.0;
+                            (m[i] - h * (1.0 + shift), m[i] + h * (1.0 - shift))
+                        })
+                        .collect();
+                    let small = Boxd::new(&sides);
+                    let last = c.decide(&d, &center, &small, u32::MAX, &tile, None);
+                    assert!(
+                        matches!(last, Decision::Hopeless(_) | Decision::Undecided(_)),
+                        "{sides:?}: {last:?}"
+                    );
+                }
+            }
+        }
     }
 
     /// A search taken from the memo is the search made anew (same shape, radius and cover),

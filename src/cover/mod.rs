@@ -146,6 +146,11 @@ pub enum Decision {
     Undecided(String),
     /// A certified counterexample in the box (a witness, as the certificate records it).
     Refuted(Value),
+    /// Not decided, and no subdivision of the box can decide it: a point of it certainly fails
+    /// a condition the claim needs there (why, informative). The tree is left undecided as soon
+    /// as its level is decided, like a refuted one, but nothing is refuted: a search that tries
+    /// covers of several sizes stops the failing ones early.
+    Hopeless(String),
 }
 
 /// Leaf letters.
@@ -220,7 +225,25 @@ impl Tree {
     pub fn refuted(&self) -> bool {
         self.open.iter().any(|o| o.witness.is_some())
     }
+
+    /// Why the tree is not proved: its first open leaf that was decided (not one left
+    /// unexamined after a refuted or hopeless box), with the limit that stopped it if any
+    /// (`max-boxes` or `max-depth`) and the rule's reason.
+    pub fn why_open(&self) -> Option<(Option<&str>, &str)> {
+        let o = (self
+            .open
+            .iter()
+            .find(|o| !o.reason.starts_with(NOT_EXAMINED)))
+        .or(self.open.first())?;
+        Some(match o.reason.split_once(": ") {
+            Some((limit @ ("max-boxes" | "max-depth"), why)) => (Some(limit), why),
+            _ => (None, o.reason.as_str()),
+        })
+    }
 }
+
+/// How the reason of a leaf left unexamined begins.
+const NOT_EXAMINED: &str = "not examined: ";
 
 /// Limits that keep a subdivision finite.
 #[derive(Clone, Copy, Debug)]
@@ -240,7 +263,8 @@ enum Node {
 /// Builds the tree of `root` under `decide` (module doc). When a level would exceed the
 /// budget, its boxes are asked for a final decision; a box that still wants a split becomes an
 /// undecided leaf naming the limit. Once a level has a refuted leaf, the claim is refuted on
-/// the tile: the boxes still to be split become undecided leaves without further work.
+/// the tile, and once it has a hopeless one, it cannot be proved there: either way the boxes
+/// still to be split become undecided leaves without further work.
 ///
 /// With `splits`, the tree of an earlier, similar problem (an ellipsoid of a smaller radius, in
 /// coordinates that scale with it): a box at one of its split nodes is split the same way
@@ -263,14 +287,14 @@ pub fn build(decide: &dyn Decide, root: Boxd, budget: Budget, splits: Option<&Le
     let mut leaves_so_far: u64 = 0;
     let mut examined = 0u64;
     let mut depth = 0u32;
-    let mut refuted = false;
+    let mut stopped: Option<&str> = None;
     while !current.is_empty() {
-        if refuted {
+        if let Some(why) = stopped {
             let n = current.len() as u32;
             levels.push((0..n).map(|_| Node::Leaf(leaf::UNDECIDED)).collect());
             open_by_level.push(
                 (0..n)
-                    .map(|i| (i, "not examined: the tile is refuted".to_string(), None))
+                    .map(|i| (i, format!("{NOT_EXAMINED}{why}"), None))
                     .collect(),
             );
             break;
@@ -331,8 +355,13 @@ pub fn build(decide: &dyn Decide, root: Boxd, budget: Budget, splits: Option<&Le
                 }
                 Decision::Refuted(w) => {
                     opens.push((i as u32, "refuted".into(), Some(w)));
-                    refuted = true;
+                    stopped = Some("the tile is refuted");
                     Node::Leaf(leaf::REFUTED)
+                }
+                Decision::Hopeless(reason) => {
+                    opens.push((i as u32, reason, None));
+                    stopped = stopped.or(Some("a box of the tree cannot be proved"));
+                    Node::Leaf(leaf::UNDECIDED)
                 }
                 Decision::Split(dim) => match (limit, b.split(dim)) {
                     (None, Some((l, u))) => {
@@ -662,6 +691,52 @@ mod tests {
         );
         assert_eq!(t.leaves, 8);
         assert!(t.open.iter().all(|o| o.reason.starts_with("max-depth")));
+    }
+
+    /// A hopeless box stops the tree after its level: the level is still decided (its other
+    /// boxes keep their letters), the boxes it would split are left undecided unexamined, the
+    /// hopeless box keeps its reason, and nothing is refuted.
+    #[test]
+    fn a_hopeless_box_stops_the_tree_without_refuting_it() {
+        let root = Boxd::new(&[(0.0, 1.0)]);
+        let decide = |b: &Boxd, _: u32| {
+            if b.hi[0] <= 0.25 {
+                Decision::Leaf(leaf::BOUND)
+            } else if b.lo[0] >= 0.75 && b.hi[0] <= 0.875 {
+                Decision::Hopeless("a point fails".into())
+            } else {
+                Decision::Split(0)
+            }
+        };
+        let t = build(&decide, root.clone(), budget(), None);
+        assert!(!t.proved() && !t.refuted());
+        // Depth 3 holds the hopeless [¾, ⅞] and five boxes to split: their ten halves are the
+        // unexamined leaves, beside [0, ¼] proved at depth 2.
+        assert_eq!(t.leaves, 12);
+        assert_eq!(t.code.matches('b').count(), 1);
+        let hopeless: Vec<&OpenLeaf> = t
+            .open
+            .iter()
+            .filter(|o| o.reason == "a point fails")
+            .collect();
+        assert_eq!(hopeless.len(), 1);
+        assert_eq!((hopeless[0].bx.lo[0], hopeless[0].bx.hi[0]), (0.75, 0.875));
+        let rest = t.open.iter().filter(|o| o.reason != "a point fails");
+        assert!(rest
+            .clone()
+            .all(|o| o.reason == "not examined: a box of the tree cannot be proved"));
+        assert_eq!(rest.count(), 10);
+        // Without the hopeless box the same rule splits to the depth limit.
+        let deep = build(
+            &|b: &Boxd, d: u32| match decide(b, d) {
+                Decision::Hopeless(_) => Decision::Split(0),
+                other => other,
+            },
+            root,
+            budget(),
+            None,
+        );
+        assert!(deep.leaves > 60);
     }
 
     #[test]
