@@ -188,6 +188,9 @@ impl Num for Sym {
     fn lift(_: &crate::num::Iv) -> Sym {
         Sym(None)
     }
+    fn void(&self) -> bool {
+        self.0.is_none()
+    }
     fn bin(&mut self, o: BOp, a: &Sym, b: &Sym) {
         *self = op2(o, a, b);
     }

@@ -11,19 +11,26 @@ fn zero<T: Num>() -> T {
 }
 
 /// a·b: each entry the sum Σₖ aᵢₖbₖⱼ accumulated from 0 in k's order (in place, in two
-/// alternating accumulators).
+/// alternating accumulators). A term with an exact-zero factor and a non-empty other factor is
+/// [0, 0] and adds nothing, so it is left out (the shape factors are triangular).
 pub fn mat_mul<T: Num>(a: &[Vec<T>], b: &[Vec<T>]) -> Vec<Vec<T>> {
     let m = b.first().map_or(0, Vec::len);
     let (mut t, mut acc) = (zero::<T>(), [zero::<T>(), zero::<T>()]);
     let mut entry = |row: &[T], j: usize| {
         acc[0].set_q(&Rational::new());
-        for (k, (x, r)) in row.iter().zip(b).enumerate() {
-            t.bin(BOp::Mul, x, &r[j]);
+        let mut terms = 0;
+        for (x, r) in row.iter().zip(b) {
+            let y = &r[j];
+            if (x.exact_zero() && !y.void()) || (y.exact_zero() && !x.void()) {
+                continue;
+            }
+            t.bin(BOp::Mul, x, y);
             let [s0, s1] = &mut acc;
-            let (from, to) = if k % 2 == 0 { (&*s0, s1) } else { (&*s1, s0) };
+            let (from, to) = if terms % 2 == 0 { (&*s0, s1) } else { (&*s1, s0) };
             to.bin(BOp::Add, from, &t);
+            terms += 1;
         }
-        acc[row.len().min(b.len()) % 2].clone()
+        acc[terms % 2].clone()
     };
     a.iter().map(|row| (0..m).map(|j| entry(row, j)).collect()).collect()
 }

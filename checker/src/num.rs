@@ -47,6 +47,12 @@ pub trait Num: Clone + std::fmt::Debug {
     fn int(n: i64) -> Self {
         Self::q(&Rational::from(n))
     }
+    /// Whether the value is the empty set (for a dual number: its value).
+    fn void(&self) -> bool;
+    /// Whether the value is exactly the point 0 (only intervals say so).
+    fn exact_zero(&self) -> bool {
+        false
+    }
 }
 
 /// a ∘ b as a new value.
@@ -201,6 +207,18 @@ impl Iv {
 }
 
 impl Num for Iv {
+    fn int(n: i64) -> Iv {
+        match i32::try_from(n) {
+            Ok(k) => Iv::new(f64::from(k), f64::from(k)),
+            Err(_) => Iv::q(&Rational::from(n)),
+        }
+    }
+    fn void(&self) -> bool {
+        self.is_empty()
+    }
+    fn exact_zero(&self) -> bool {
+        self.lo.is_zero() && self.hi.is_zero()
+    }
     fn q(r: &Rational) -> Iv {
         let mut x = Iv::point(0.0);
         x.set_q(r);
@@ -350,14 +368,36 @@ impl<T: Num> Dual<T> {
     }
     /// Sets derivative i to f(a'ᵢ, b'ᵢ, out) for every i, in place (missing ones are 0).
     fn zip_into(&mut self, a: &Self, b: &Self, mut f: impl FnMut(&T, &T, &mut T)) {
-        let (n, zero) = (a.d.len().max(b.d.len()), T::int(0));
+        let n = a.d.len().max(b.d.len());
+        let zero = (a.d.len() != b.d.len()).then(|| T::int(0));
         self.d.truncate(n);
-        while self.d.len() < n {
-            self.d.push(zero.clone());
-        }
+        let longer = if a.d.len() == n { &a.d } else { &b.d };
+        self.d.extend(longer[self.d.len()..].iter().cloned());
         for (i, out) in self.d.iter_mut().enumerate() {
-            f(a.d.get(i).unwrap_or(&zero), b.d.get(i).unwrap_or(&zero), out);
+            if let (Some(x), Some(y)) = (a.d.get(i).or(zero.as_ref()), b.d.get(i).or(zero.as_ref())) {
+                f(x, y, out);
+            }
         }
+    }
+    /// The derivatives of a ∘ b when an operand is a constant (no derivatives) and both values
+    /// are non-empty, without the constant's terms: each is an exact zero (0·w = [0, 0] for a
+    /// non-empty w, and s + [0, 0] = s − [0, 0] = s), so the result is the full rule's (up to
+    /// the sign of a zero endpoint). False (nothing written) where no such shortcut applies.
+    fn constant_operand(&mut self, o: BOp, a: &Self, b: &Self) -> bool {
+        let scaled = |out: &mut Vec<T>, d: &[T], o: BOp, k: &T| {
+            out.truncate(d.len());
+            out.extend(d[out.len()..].iter().cloned());
+            out.iter_mut().zip(d).for_each(|(r, x)| r.bin(o, x, k));
+        };
+        match (o, a.d.is_empty(), b.d.is_empty()) {
+            (BOp::Add | BOp::Sub, _, true) => self.d.clone_from(&a.d),
+            (BOp::Add, true, false) => self.d.clone_from(&b.d),
+            (BOp::Mul, true, _) => scaled(&mut self.d, &b.d, BOp::Mul, &a.v),
+            (BOp::Mul, false, true) => scaled(&mut self.d, &a.d, BOp::Mul, &b.v),
+            (BOp::Div, _, true) => scaled(&mut self.d, &a.d, BOp::Div, &b.v),
+            _ => return false,
+        }
+        true
     }
     /// Sets the value and the derivatives k·a' (or unknown ones).
     fn chain(&mut self, v: T, a: &Self, k: Option<T>) {
@@ -374,6 +414,9 @@ impl<T: Num> Dual<T> {
 }
 
 impl<T: Num> Num for Dual<T> {
+    fn void(&self) -> bool {
+        self.v.void()
+    }
     fn q(r: &Rational) -> Self {
         Dual::cst(T::q(r))
     }
@@ -390,6 +433,9 @@ impl<T: Num> Num for Dual<T> {
         // In place (self is another slot than a and b); a product or quotient uses two scratch
         // values.
         self.v.bin(o, &a.v, &b.v);
+        if !a.v.void() && !b.v.void() && self.constant_operand(o, a, b) {
+            return;
+        }
         match o {
             BOp::Add | BOp::Sub => self.zip_into(a, b, |x, y, out| out.bin(o, x, y)),
             BOp::Mul => {
@@ -639,6 +685,63 @@ mod tests {
             slow.fix();
             let same = |x: &Float, y: &Float| (x.is_nan() && y.is_nan()) || (x == y && x.is_sign_negative() == y.is_sign_negative());
             proptest::prop_assert!(same(&fast.lo, &slow.lo) && same(&fast.hi, &slow.hi), "{a:?} × {b:?}: {fast:?} vs {slow:?}");
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(3000))]
+        /// A constant operand written with no derivatives gives the derivatives of the same
+        /// operand written with explicit zero ones (the full rule), for every operation, empty
+        /// and unbounded values included, and two constants give a constant; a matrix product
+        /// that leaves out exact-zero terms is the product summing every term.
+        #[test]
+        fn a_constant_operand_gives_the_full_rules_derivatives(
+            ends in proptest::collection::vec(proptest::prop_oneof![
+                proptest::strategy::Just(0.0), proptest::strategy::Just(f64::INFINITY),
+                proptest::strategy::Just(f64::NEG_INFINITY), proptest::strategy::Just(f64::NAN),
+                -1e3f64..1e3,
+            ], 16),
+            which in 0usize..3,
+            o in proptest::sample::select(vec![BOp::Add, BOp::Sub, BOp::Mul, BOp::Div, BOp::Min, BOp::Max]),
+        ) {
+            // Values as the arithmetic leaves them (`fix`: [∞, ∞] is the whole line), or empty.
+            let sorted = |x: f64, y: f64| {
+                let mut r = if x <= y { iv(x, y) } else { iv(y, x) };
+                r.fix();
+                if x.is_nan() || y.is_nan() { iv(1.0, 0.0) } else { r }
+            };
+            let ivs: Vec<Iv> = ends.chunks(2).map(|c| sorted(c[0], c[1])).collect();
+            let var = |k: usize| Dual { v: ivs[k].clone(), d: vec![ivs[k + 1].clone(), ivs[k + 2].clone()] };
+            let (short, full) = (Dual::cst(ivs[5].clone()), Dual { v: ivs[5].clone(), d: vec![iv(0.0, 0.0); 2] });
+            let (a_short, b_short, a_full, b_full) = match which {
+                0 => (short.clone(), var(0), full.clone(), var(0)),
+                1 => (var(0), short.clone(), var(0), full.clone()),
+                _ => (short.clone(), short.clone(), full.clone(), full.clone()),
+            };
+            let (mut fast, mut slow) = (var(1), var(1));
+            fast.bin(o, &a_short, &b_short);
+            slow.bin(o, &a_full, &b_full);
+            // Two constants have a constant result under + − × ÷ (the full rule's zeros are
+            // for the derivatives one operand has); min and max keep their rule.
+            if which == 2 && ![BOp::Min, BOp::Max].contains(&o) {
+                proptest::prop_assert!(fast.d.is_empty());
+                slow.d.clear();
+            }
+            let same = |x: &Iv, y: &Iv| (x.is_empty() && y.is_empty()) || (x.lo == y.lo && x.hi == y.hi);
+            let zero = iv(0.0, 0.0);
+            let n = fast.d.len().max(slow.d.len());
+            let (fd, sd) = (|i: usize| fast.d.get(i).unwrap_or(&zero).clone(), |i: usize| slow.d.get(i).unwrap_or(&zero).clone());
+            proptest::prop_assert!(same(&fast.v, &slow.v) && (0..n).all(|i| same(&fd(i), &sd(i))), "{o:?} {which}: {fast:?} vs {slow:?}");
+            let m = |k: usize| vec![vec![ivs[k].clone(), zero.clone()], vec![ivs[k + 1].clone(), ivs[k + 2].clone()]];
+            let (x, y) = (m(0), m(3));
+            let p = crate::linalg::mat_mul(&x, &y);
+            for (i, row) in p.iter().enumerate() {
+                for (j, e) in row.iter().enumerate() {
+                    let t0 = op(BOp::Mul, &x[i][0], &y[0][j]);
+                    let sum = op(BOp::Add, &op(BOp::Add, &zero, &t0), &op(BOp::Mul, &x[i][1], &y[1][j]));
+                    proptest::prop_assert!(same(e, &sum), "({i}, {j}): {e:?} vs {sum:?}");
+                }
+            }
         }
     }
 
