@@ -79,12 +79,14 @@ struct Site<'m> {
     img: Vec<Vec<Cs>>,
     x: Vec<Vec<S>>,
     px: Vec<S>,
+    /// Buffers for the images of a box (dual numbers) and of its midpoint.
+    buf: (Vec<Dual<Iv>>, Vec<Iv>),
 }
 
 fn site<'m>(m: &'m Model, chart: Option<usize>, closed: bool, set: &[Con], img: &[Con]) -> R<Site<'m>> {
     let mut pl = compile(m, chart, false, closed, &m.domain.iter().chain(set).cloned().collect::<Vec<_>>(), true)?;
     let img = (0..pl.br.len()).map(|i| img.iter().map(|c| pl.con_at_image(i, c)).collect()).collect::<R<_>>()?;
-    Ok(Site { x: vec![Vec::new(); pl.br.len()], pl, img, px: Vec::new() })
+    Ok(Site { x: vec![Vec::new(); pl.br.len()], pl, img, px: Vec::new(), buf: Default::default() })
 }
 
 /// A tile's ellipsoid E = {x : ‖Lᵀ(x − c)‖ ≤ r} (P = LLᵀ), with λ, T ⊇ L⁻ᵀ, the half-widths, the
@@ -334,7 +336,7 @@ impl<'m> Contr<'m> {
                         Iv::new(a, b)
                     })
                     .collect();
-                let j = s.pl.image(k, &inputs(seed(&xb, []), p, ext));
+                let j = s.pl.image_in(k, &inputs(seed(&xb, []), p, ext), &mut s.buf.0);
                 let j: Vec<Vec<Iv>> = j.iter().map(|d| (0..x.len()).map(|i| d.di(i)).collect()).collect();
                 let g = mat_mul(&e.lt, &mat_mul(&j, &e.t));
                 if let Some(l) = e.lambda {
@@ -349,7 +351,8 @@ impl<'m> Contr<'m> {
                 s.pl.run(&xm.iter().map(Iv::outer).collect::<Bx>(), p, ext);
                 s.pl.holds(&s.pl.assumed[..nd], "c: the states of the midpoint in the domain")?;
                 let col = |v: Vec<Iv>| v.into_iter().map(|x| vec![x]).collect::<Vec<_>>();
-                let fz = s.pl.image(k, &inputs(xm, p, ext)).iter().zip(&c).map(|(a, b)| op(BOp::Sub, a, b)).collect();
+                let fz = s.pl.image_in(k, &inputs(xm, p, ext), &mut s.buf.1);
+                let fz = fz.iter().zip(&c).map(|(a, b)| op(BOp::Sub, a, b)).collect();
                 let dy = y.iter().zip(&ym).map(|(a, b)| op(BOp::Sub, a, b)).collect();
                 let (lz, gy) = (mat_mul(&e.lt, &col(fz)).concat(), mat_mul(&g, &col(dy)).concat());
                 let img: Vec<Iv> = lz.iter().zip(&gy).map(|(a, b)| op(BOp::Add, a, b)).collect();

@@ -557,8 +557,12 @@ impl Place<'_> {
     }
     /// Branch i's image over any number type, from all the program's inputs.
     pub fn image<T: Num>(&self, i: usize, inputs: &[T]) -> Vec<T> {
-        let mut vals = Vec::new();
-        self.b.p.eval(inputs, &mut vals);
+        self.image_in(i, inputs, &mut Vec::new())
+    }
+    /// `image`, evaluated in a buffer kept between calls (every slot is written before it is
+    /// read, so what it held does not matter).
+    pub fn image_in<T: Num>(&self, i: usize, inputs: &[T], vals: &mut Vec<T>) -> Vec<T> {
+        self.b.p.eval(inputs, vals);
         self.br[i].image.iter().map(|s| vals[*s].clone()).collect()
     }
     pub fn v(&self, s: S) -> &Iv {
