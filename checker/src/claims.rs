@@ -60,6 +60,16 @@ pub fn seed(x: &[Iv], rest: impl IntoIterator<Item = Iv>) -> Vec<Dual<Iv>> {
     v.chain(rest.into_iter().map(Dual::cst)).collect()
 }
 
+/// The model's inputs on the parameter box p: a closed loop's gain, else an open-loop model's
+/// equilibrium input u*(p) (none without inputs).
+fn external(m: &Model, gain: &[Iv], p: &Bx) -> R<Vec<Iv>> {
+    match &m.eq {
+        _ if !gain.is_empty() => Ok(gain.to_vec()),
+        Some(q) if !m.inputs.is_empty() => Ok(Pf::new(m, &[], &q.input.iter().collect::<Vec<_>>())?.eval(&ivs(p))),
+        _ => Ok(Vec::new()),
+    }
+}
+
 /// Local refinement: a leaf that fails its rule is halved (widest side) up to `depth` times.
 fn refine(bx: &Bx, depth: u32, f: &mut dyn FnMut(&Bx) -> R<()>) -> R<()> {
     let Err(e) = f(bx) else { return Ok(()) };
@@ -760,11 +770,7 @@ impl<'m> Claim<'m> {
         };
         ensure!(first == 1 || data.is_none(), "schema: tile data must be null");
         // The inputs after the parameters: the gain (closed loop) or u*(p) (open loop).
-        let ext = match (cond.as_ref().ok().and_then(|c| c.as_ref()), &m.eq) {
-            (Some(e), _) if !e.gain.is_empty() => e.gain.clone(),
-            (_, Some(e)) if !m.inputs.is_empty() => Pf::new(m, &[], &e.input.iter().collect::<Vec<_>>())?.eval(&ivs(p)),
-            _ => Vec::new(),
-        };
+        let ext = external(m, cond.as_ref().ok().and_then(|c| c.as_ref()).map_or(&[], |e| &e.gain), p)?;
         if s == 1 {
             return self.refuted(p, rec.refutation.as_ref(), cond?, &ext);
         }
@@ -1008,11 +1014,7 @@ fn basin_tile(
         let tree = decode(&j.root.0, &j.tree, "oc")?;
         cv.push(Cover { place: None, root: j.root.0.clone(), tree });
     }
-    let ext = match &m.eq {
-        _ if !e.gain.is_empty() => e.gain.clone(),
-        Some(q) if !m.inputs.is_empty() => Pf::new(m, &[], &q.input.iter().collect::<Vec<_>>())?.eval(&ivs(p)),
-        _ => Vec::new(),
-    };
+    let ext = external(m, &e.gain, p)?;
     into.cover(&cv[0], p, &e, &ext)?;
     for (k, (cover, r)) in cv[1..].iter().zip(d.radii.windows(2)).enumerate() {
         let half = (k == 0).then(|| d.half_widths.clone());

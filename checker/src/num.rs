@@ -363,9 +363,6 @@ impl<T: Num> Dual<T> {
     pub fn di(&self, i: usize) -> T {
         self.d.get(i).cloned().unwrap_or_else(|| T::int(0))
     }
-    fn zip(a: &Self, b: &Self, f: impl Fn(&T, &T) -> T) -> Vec<T> {
-        (0..a.d.len().max(b.d.len())).map(|i| f(&a.di(i), &b.di(i))).collect()
-    }
     /// Sets derivative i to f(a'ᵢ, b'ᵢ, out) for every i, in place (missing ones are 0).
     fn zip_into(&mut self, a: &Self, b: &Self, mut f: impl FnMut(&T, &T, &mut T)) {
         let n = a.d.len().max(b.d.len());
@@ -381,8 +378,10 @@ impl<T: Num> Dual<T> {
     }
     /// The derivatives of a ∘ b when an operand is a constant (no derivatives) and both values
     /// are non-empty, without the constant's terms: each is an exact zero (0·w = [0, 0] for a
-    /// non-empty w, and s + [0, 0] = s − [0, 0] = s), so the result is the full rule's (up to
-    /// the sign of a zero endpoint). False (nothing written) where no such shortcut applies.
+    /// non-empty w, and s + [0, 0] = s − [0, 0] = s), so for intervals the result is the full
+    /// rule's (up to the sign of a zero endpoint); for nested dual numbers, whose inner
+    /// derivatives may be empty under a non-empty value, it may be a wider valid enclosure.
+    /// False (nothing written) where no such shortcut applies.
     fn constant_operand(&mut self, o: BOp, a: &Self, b: &Self) -> bool {
         let scaled = |out: &mut Vec<T>, d: &[T], o: BOp, k: &T| {
             out.truncate(d.len());
@@ -489,11 +488,7 @@ impl<T: Num> Num for Dual<T> {
     }
     fn meet(&mut self, a: &Self, b: &Self) {
         self.v.meet(&a.v, &b.v);
-        self.d = Dual::zip(a, b, |x, y| {
-            let mut m = x.clone();
-            m.meet(x, y);
-            m
-        });
+        self.zip_into(a, b, |x, y, out| out.meet(x, y));
     }
     fn narrow(&mut self, x: &Self, b: &Self, upper: bool) {
         self.d.clone_from(&x.d);

@@ -376,32 +376,10 @@ impl Contraction {
             return Decision::Split(bx.widest());
         }
         let xb = Boxd::new(&x.iter().map(|v| (v.inf(), v.sup())).collect::<Vec<_>>());
-        let vals = self.place.eval(&xb, tile, gain, true);
-        let pe = &self.place;
-        if pe
-            .ctx
-            .narrow
-            .iter()
-            .any(|n| vals[n.target as usize].is_empty())
-            || pe.ctx.domain.iter().any(|c| fails(&vals, c))
-        {
+        let Some((_, inside, valid)) = self.set_and_branch(&xb, tile, gain) else {
             return Decision::Leaf(leaf::OUTSIDE);
-        }
-        let b = &pe.ctx.branches[self.branch];
-        let only = pe
-            .ctx
-            .branches
-            .iter()
-            .enumerate()
-            .all(|(k, o)| k == self.branch || o.guard.iter().any(|g| fails(&vals, g)));
-        let inside = pe
-            .ctx
-            .check
-            .iter()
-            .chain(&b.guard)
-            .chain(&b.image_constraints)
-            .all(|c| holds(&vals, c));
-        if only && inside && pe.valid(&vals, b) {
+        };
+        if inside && valid {
             let j = self.jacobian(&x, tile, gain);
             let ok = if self.contracts {
                 d.contracts(&j)
@@ -416,9 +394,9 @@ impl Contraction {
             return Decision::Hopeless(why);
         }
         if depth == u32::MAX {
-            return Decision::Undecided(if only && inside && self.contracts {
+            return Decision::Undecided(if inside && self.contracts {
                 "‖Df‖_P < λ not proved on the box".into()
-            } else if only && inside {
+            } else if inside {
                 "the image is not proved inside the ellipsoid on the box (mean-value form)".into()
             } else {
                 "the box is not proved inside the set and the branch".into()
@@ -427,18 +405,52 @@ impl Contraction {
         Decision::Split(bx.widest())
     }
 
+    /// The slot values of the `c` rule on the states X (narrowed by the claim's assumptions),
+    /// unless X is certainly outside the domain or a narrowed value is empty (an `o` box); with
+    /// whether b is certainly the only branch and X certainly in the set and b's guard (image
+    /// constraints included), and whether b's conditions certainly hold.
+    fn set_and_branch(
+        &self,
+        x: &Boxd,
+        tile: &Boxd,
+        gain: Option<&[Vec<f64>]>,
+    ) -> Option<(Vec<I>, bool, bool)> {
+        let vals = self.place.eval(x, tile, gain, true);
+        let pe = &self.place;
+        if pe
+            .ctx
+            .narrow
+            .iter()
+            .any(|n| vals[n.target as usize].is_empty())
+            || pe.ctx.domain.iter().any(|c| fails(&vals, c))
+        {
+            return None;
+        }
+        let b = &pe.ctx.branches[self.branch];
+        let only = (pe.ctx.branches.iter().enumerate())
+            .all(|(k, o)| k == self.branch || o.guard.iter().any(|g| fails(&vals, g)));
+        let mut cons = (pe.ctx.check.iter())
+            .chain(&b.guard)
+            .chain(&b.image_constraints);
+        let inside = only && cons.all(|c| holds(&vals, c));
+        let valid = pe.valid(&vals, b);
+        Some((vals, inside, valid))
+    }
+
     /// Why no box of the cover that holds the midpoint ỹ of Y can ever be proved, if that can
     /// be seen at ỹ: ỹ is certainly in the open ball ‖y‖ < r (so no such box is outside it),
-    /// and X̃ = c(P) + T·ỹ is possibly in the domain (so no such box is outside it: a box's
-    /// enclosures hold the point's), but at X̃ the `c` rule's tests of the set and the branch,
-    /// or its test ‖LᵀJT‖₂ < λ, do not hold. Each of these tests is inclusion-monotone, so
-    /// it fails on every box containing ỹ: the cover cannot be proved however far it is
-    /// split (mostly because c(P) over the tile is as wide as that). (An impact time certified
-    /// on a box but not at the point would break the monotonicity: the search would then give
-    /// up a radius it could prove, a smaller result, never a wrong one.) The mean-value form of
-    /// `ellipsoid-invariance` is not monotone: there only an image certainly outside the image
-    /// ellipsoid counts (f(x̃) ∉ E at every parameter). A search's speed depends on this, never
-    /// a proof: a cover with a hopeless box is not proved, and is never stored.
+    /// X̃ = c(P) + T·ỹ is possibly in the domain (so no such box is outside it: a box's
+    /// enclosures hold the point's), and at X̃ the `c` rule's tests of the set and the branch,
+    /// or its test ‖LᵀJT‖₂ < λ, do not hold, with no empty value among those they read. Each
+    /// of these tests is then inclusion-monotone (an empty value is not: a larger box may have
+    /// a non-empty one), so it fails on every box containing ỹ, and the cover cannot be proved
+    /// however far it is split (mostly because c(P) over the tile is that wide). An impact time
+    /// certified on a box but not at the point would break the monotonicity: the search would
+    /// then give up a radius it could prove, a smaller result, never a wrong one. The
+    /// mean-value form of `ellipsoid-invariance` is not monotone: there only an image certainly
+    /// outside the image ellipsoid counts, with X̃ certainly in the domain (f(x̃) ∉ E at every
+    /// parameter, for a state x̃ of K). A search's speed depends on this, never a proof: a cover
+    /// with a hopeless box is not proved, and is never stored.
     fn hopeless(
         &self,
         d: &Data,
@@ -454,32 +466,34 @@ impl Contraction {
             return None;
         }
         let xb = Boxd::new(&xm.iter().map(|v| (v.inf(), v.sup())).collect::<Vec<_>>());
-        let vals = self.place.eval(&xb, tile, gain, true);
-        let pe = &self.place;
-        if pe
-            .ctx
-            .narrow
-            .iter()
-            .any(|n| vals[n.target as usize].is_empty())
-            || pe.ctx.domain.iter().any(|k| fails(&vals, k))
+        let (vals, inside, valid) = self.set_and_branch(&xb, tile, gain)?;
+        let (pe, b) = (&self.place, &self.place.ctx.branches[self.branch]);
+        // An empty side at the point is no evidence: a box around it may be non-empty there
+        // (1/[0, 0] is empty, 1/[−ε, ε] the whole line), so the tests would not be monotone.
+        let read = (pe.ctx.branches.iter().flat_map(|o| &o.guard))
+            .chain(&pe.ctx.check)
+            .chain(&b.image_constraints)
+            .chain(&b.requires);
+        if read
+            .flat_map(|k| [k.lhs, k.rhs])
+            .chain(b.image.iter().copied())
+            .any(|s| vals[s as usize].is_empty())
         {
             return None;
         }
-        let b = &pe.ctx.branches[self.branch];
-        let only = (pe.ctx.branches.iter().enumerate())
-            .all(|(k, o)| k == self.branch || o.guard.iter().any(|g| fails(&vals, g)));
-        let mut cons = pe
-            .ctx
-            .check
-            .iter()
-            .chain(&b.guard)
-            .chain(&b.image_constraints);
-        if !only || !cons.all(|k| holds(&vals, k)) || !pe.valid(&vals, b) {
+        if !inside || !valid {
             return Some("its midpoint is not proved inside the set and the branch".into());
         }
         if self.contracts {
             let j = self.jacobian(&xm, tile, gain);
-            return (!d.contracts(&j)).then(|| "‖Df‖_P < λ is not proved at its midpoint".into());
+            let void = j.iter().flatten().any(|v| v.is_empty());
+            return (!void && !d.contracts(&j))
+                .then(|| "‖Df‖_P < λ is not proved at its midpoint".into());
+        }
+        // The image's test is semantic: X̃ must be certainly in the domain, so that some state
+        // of it is in K for every parameter.
+        if !pe.ctx.domain.iter().all(|k| holds(&vals, k)) {
+            return None;
         }
         let fz: Vec<I> = b
             .image
