@@ -55,7 +55,7 @@ const FIRST_ATTEMPT: u64 = 1500;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Radius {
     /// The largest its covers prove, within 4.4 %: doubled from the first radius until a cover
-    /// fails, then bisected geometrically.
+    /// fails, then bisected geometrically (after 80 doublings that all prove, the last).
     Largest,
     /// The first radius tried only, tiny next to the centre's size (for a claim that needs
     /// only some certified ellipsoid).
@@ -790,7 +790,9 @@ impl Contraction {
                 }
             }
         }
-        let (mut lo, mut hi) = (best.as_ref()?.0.radius, fail?);
+        // Every radius tried proved (a map contracting everywhere): the largest of them.
+        let Some(mut hi) = fail else { return best };
+        let mut lo = best.as_ref()?.0.radius;
         for _ in 0..4 {
             let m = (lo * hi).sqrt();
             match attempt(m, best.as_ref()) {
@@ -1065,6 +1067,65 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// An empty value at a midpoint is no evidence. The branch `never`'s guard atan(1/x) > 2
+    /// certainly fails on every box (atan stays below π/2) but is empty at x = 0, so a box
+    /// whose midpoint has x = 0 is not hopeless, while one whose midpoint has
+    /// a + 2x > λ (the map's Jacobian is diag(a + 2x, a)) is. A search with a map contracting
+    /// everywhere proves the largest radius it tries.
+    #[test]
+    fn an_empty_value_at_the_midpoint_is_not_hopeless() {
+        let text = r#"
+name = "squares"
+title = "a contraction with a branch that never applies"
+source = "a test of the ellipsoid rules"
+units = "none"
+[state]
+x = "first coordinate"
+v = "second coordinate"
+[parameters.a]
+range = "(0, 1)"
+description = "the rate"
+[branches.step]
+steps = ["x, v = a*x + b*x^2, a*v"]
+[branches.never]
+guard = ["atan(1/x) > 2"]
+steps = ["x, v = x, v"]
+[claims.contraction]
+description = "the origin attracts"
+kind = "contraction"
+center = ["0", "0"]
+branch = "step"
+"#;
+        let compiled = |b: &str| {
+            let m = crate::model::file::read(&text.replace(
+                "\nsteps = [\"x, v = a*x + b",
+                &format!("\nsteps = [\"x, v = a*x + {b}"),
+            ))
+            .unwrap();
+            let claims = Claim::all(&m).unwrap();
+            Contraction::new(&m, Claim::find(&claims, "contraction").unwrap(), &claims).unwrap()
+        };
+        let (c, tile) = (compiled("1"), Boxd::new(&[(0.5, 0.5)]));
+        let (l, lam0) = c.shape(&tile, None).unwrap();
+        let d = Data::new(l.clone(), 1.0, Contraction::lambda(lam0, 0));
+        let center = c.center(&tile, None);
+        let side = |lo: f64, hi: f64| I::try_from((lo, hi)).unwrap();
+        let at_zero = [side(-0.5, 0.5), side(-0.5, 0.5)];
+        assert_eq!(c.hopeless(&d, &center, &at_zero, &tile, None), None);
+        let x = 0.45 * l[0][0];
+        let past = [side(x - 0.01, x + 0.01), side(-0.01, 0.01)];
+        assert!(c
+            .hopeless(&d, &center, &past, &tile, None)
+            .is_some_and(|w| w.contains("λ")));
+        let linear = compiled("0");
+        let budget = Budget {
+            max_depth: 20,
+            max_leaves: 4096,
+        };
+        let found = linear.search(&SearchMemo::default(), &tile, None, budget, Radius::Largest);
+        assert!(found.is_some_and(|(d, _)| d.radius > 1e6));
     }
 
     /// A search taken from the memo is the search made anew (same shape, radius and cover),
