@@ -383,17 +383,12 @@ impl<T: Num> Dual<T> {
     /// derivatives may be empty under a non-empty value, it may be a wider valid enclosure.
     /// False (nothing written) where no such shortcut applies.
     fn constant_operand(&mut self, o: BOp, a: &Self, b: &Self) -> bool {
-        let scaled = |out: &mut Vec<T>, d: &[T], o: BOp, k: &T| {
-            out.truncate(d.len());
-            out.extend(d[out.len()..].iter().cloned());
-            out.iter_mut().zip(d).for_each(|(r, x)| r.bin(o, x, k));
-        };
         match (o, a.d.is_empty(), b.d.is_empty()) {
             (BOp::Add | BOp::Sub, _, true) => self.d.clone_from(&a.d),
             (BOp::Add, true, false) => self.d.clone_from(&b.d),
-            (BOp::Mul, true, _) => scaled(&mut self.d, &b.d, BOp::Mul, &a.v),
-            (BOp::Mul, false, true) => scaled(&mut self.d, &a.d, BOp::Mul, &b.v),
-            (BOp::Div, _, true) => scaled(&mut self.d, &a.d, BOp::Div, &b.v),
+            (BOp::Mul, true, _) => map_into(&mut self.d, &b.d, |r, x| r.bin(BOp::Mul, x, &a.v)),
+            (BOp::Mul, false, true) => map_into(&mut self.d, &a.d, |r, x| r.bin(BOp::Mul, x, &b.v)),
+            (BOp::Div, _, true) => map_into(&mut self.d, &a.d, |r, x| r.bin(BOp::Div, x, &b.v)),
             _ => return false,
         }
         true
@@ -402,14 +397,17 @@ impl<T: Num> Dual<T> {
     fn chain(&mut self, v: T, a: &Self, k: Option<T>) {
         match k {
             None => self.d = vec![T::bad(); BAD_LEN],
-            Some(k) => {
-                self.d.truncate(a.d.len());
-                self.d.extend(a.d[self.d.len()..].iter().cloned());
-                self.d.iter_mut().zip(&a.d).for_each(|(out, x)| out.bin(BOp::Mul, &k, x));
-            }
+            Some(k) => map_into(&mut self.d, &a.d, |out, x| out.bin(BOp::Mul, &k, x)),
         }
         self.v = v;
     }
+}
+
+/// Sets out to one entry per entry x of d, each written by f(out, x) in place.
+fn map_into<T: Num>(out: &mut Vec<T>, d: &[T], f: impl Fn(&mut T, &T)) {
+    out.truncate(d.len());
+    out.extend(d[out.len()..].iter().cloned());
+    out.iter_mut().zip(d).for_each(|(r, x)| f(r, x));
 }
 
 impl<T: Num> Num for Dual<T> {

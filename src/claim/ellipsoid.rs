@@ -337,7 +337,7 @@ impl Contraction {
                 let h = h.inf().max(0.0);
                 let mut seg = c.clone();
                 seg[i] = c[i] + I::try_from((-h, h)).unwrap_or(I::EMPTY);
-                let sb = Boxd::new(&seg.iter().map(|x| (x.inf(), x.sup())).collect::<Vec<_>>());
+                let sb = Boxd::of_sides(&seg);
                 let vals = self.place.eval(&sb, tile, gain, false);
                 let inside = self
                     .place
@@ -375,7 +375,7 @@ impl Contraction {
         {
             return Decision::Split(bx.widest());
         }
-        let xb = Boxd::new(&x.iter().map(|v| (v.inf(), v.sup())).collect::<Vec<_>>());
+        let xb = Boxd::of_sides(&x);
         let Some((_, inside, valid)) = self.set_and_branch(&xb, tile, gain) else {
             return Decision::Leaf(leaf::OUTSIDE);
         };
@@ -465,7 +465,7 @@ impl Contraction {
         if norm2(&ym).sup() >= r2.inf() || xm.iter().any(|v| !v.is_common_interval()) {
             return None;
         }
-        let xb = Boxd::new(&xm.iter().map(|v| (v.inf(), v.sup())).collect::<Vec<_>>());
+        let xb = Boxd::of_sides(&xm);
         let (vals, inside, valid) = self.set_and_branch(&xb, tile, gain)?;
         let (pe, b) = (&self.place, &self.place.ctx.branches[self.branch]);
         // An empty side at the point is no evidence: a box around it may be non-empty there
@@ -495,15 +495,18 @@ impl Contraction {
         if !pe.ctx.domain.iter().all(|k| holds(&vals, k)) {
             return None;
         }
-        let fz: Vec<I> = b
-            .image
-            .iter()
-            .zip(c)
+        let ri2 = pt(d.image_radius) * pt(d.image_radius);
+        (norm2(&self.image_coordinates(d, c, &vals)).inf() > ri2.sup())
+            .then(|| "the image of its midpoint is outside the ellipsoid".into())
+    }
+
+    /// Lᵀ(f(X) − c): the image's ellipsoid coordinates, from the slot values at X.
+    fn image_coordinates(&self, d: &Data, c: &[I], vals: &[I]) -> Vec<I> {
+        let b = &self.place.ctx.branches[self.branch];
+        let fz: Vec<I> = (b.image.iter().zip(c))
             .map(|(s, ci)| vals[*s as usize] - *ci)
             .collect();
-        let ri2 = pt(d.image_radius) * pt(d.image_radius);
-        (norm2(&d.coordinates(&fz)).inf() > ri2.sup())
-            .then(|| "the image of its midpoint is outside the ellipsoid".into())
+        d.coordinates(&fz)
     }
 
     /// The mean-value rule of `ellipsoid-invariance` on a leaf Y (states X = c + T·Y, J ⊇ Df(X)):
@@ -520,22 +523,15 @@ impl Contraction {
     ) -> bool {
         let ym: Vec<I> = y.iter().map(|v| pt(v.mid())).collect();
         let xm = d.states(c, &ym);
-        let xb = Boxd::new(&xm.iter().map(|v| (v.inf(), v.sup())).collect::<Vec<_>>());
+        let xb = Boxd::of_sides(&xm);
         let vals = self.place.eval(&xb, tile, gain, false);
-        let b = &self.place.ctx.branches[self.branch];
         if !self.place.ctx.domain.iter().all(|k| holds(&vals, k)) {
             return false;
         }
-        let fz: Vec<I> = b
-            .image
-            .iter()
-            .zip(c)
-            .map(|(s, ci)| vals[*s as usize] - *ci)
-            .collect();
         let m = linalg::mul(&d.lt, &linalg::mul(j, &d.t));
         let dy: Vec<I> = y.iter().zip(&ym).map(|(a, b)| *a - *b).collect();
-        let image: Vec<I> = d
-            .coordinates(&fz)
+        let image: Vec<I> = self
+            .image_coordinates(d, c, &vals)
             .iter()
             .zip(&m)
             .map(|(a, row)| row.iter().zip(&dy).fold(*a, |s, (mk, dk)| s + *mk * *dk))
@@ -859,7 +855,7 @@ impl Contraction {
     /// the centre in the domain.
     pub fn tile_ok(&self, d: &Data, tile: &Boxd, gain: Option<&[Vec<f64>]>) -> bool {
         let c = self.center(tile, gain);
-        let cb = Boxd::new(&c.iter().map(|x| (x.inf(), x.sup())).collect::<Vec<_>>());
+        let cb = Boxd::of_sides(&c);
         let vals = self.place.eval(&cb, tile, gain, false);
         (0.0..1.0).contains(&d.lambda)
             && d.radius > 0.0

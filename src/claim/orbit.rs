@@ -232,7 +232,7 @@ impl Composite {
         let mut cur = x.to_vec();
         let mut out = Vec::new();
         for &b in &self.branches {
-            let bx = Boxd::new(&cur.iter().map(|v| (v.inf(), v.sup())).collect::<Vec<_>>());
+            let bx = Boxd::of_sides(&cur);
             let vals = pe.eval(&bx, tile, gain, false);
             let br = &pe.ctx.branches[b];
             let only = pe

@@ -44,6 +44,14 @@ impl Boxd {
         }
     }
 
+    /// The box with these intervals as sides (the ends of each).
+    pub fn of_sides(sides: &[I]) -> Self {
+        Boxd {
+            lo: sides.iter().map(|s| s.inf()).collect(),
+            hi: sides.iter().map(|s| s.sup()).collect(),
+        }
+    }
+
     /// The number of dimensions.
     pub fn dims(&self) -> usize {
         self.lo.len()
